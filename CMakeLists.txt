@@ -10,7 +10,6 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(DEMLAB_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
-option(DEMLAB_OPENMP "Parallel force and integration loops with OpenMP" ON)
 option(DEMLAB_MPI "MPI support for sweeps" OFF)
 option(DEMLAB_ASAN "AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(DEMLAB_TSAN "ThreadSanitizer" OFF)
@@ -36,9 +35,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4)
-if(DEMLAB_OPENMP)
-  find_package(OpenMP REQUIRED)
-endif()
+find_package(Threads REQUIRED)
 
 # Version and git revision, stored in every run file.
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
@@ -54,10 +51,9 @@ add_library(demlab_engine STATIC ${ENGINE_SOURCES})
 target_include_directories(demlab_engine PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(demlab_engine PUBLIC Eigen3::Eigen ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_include_directories(demlab_engine PUBLIC ${HDF5_C_INCLUDE_DIRS})
-if(DEMLAB_OPENMP)
-  target_link_libraries(demlab_engine PUBLIC OpenMP::OpenMP_CXX)
-  target_compile_definitions(demlab_engine PUBLIC DEMLAB_OPENMP=1)
-endif()
+# The step loop's parallel passes use a std::thread pool (engine/core/thread_pool),
+# not OpenMP: ThreadSanitizer understands std::thread, and libgomp is not instrumented.
+target_link_libraries(demlab_engine PUBLIC Threads::Threads)
 
 # --- report stage: extraction of macro properties, fits, gnuplot, report plugins ---
 file(GLOB REPORTS_SOURCES CONFIGURE_DEPENDS reports/*.cpp)

@@ -12,10 +12,6 @@
 #include "engine/sim/simulation.hpp"
 #include "engine/specimen/generate.hpp"
 
-#ifdef DEMLAB_OPENMP
-#include <omp.h>
-#endif
-
 namespace demlab::bench {
 namespace {
 

@@ -11,10 +11,8 @@
 #include "cli/bench_cases.hpp"
 #include "cli/commands.hpp"
 #include "engine/core/error.hpp"
+#include "engine/core/thread_pool.hpp"
 
-#ifdef DEMLAB_OPENMP
-#include <omp.h>
-#endif
 
 namespace demlab::cli {
 namespace {
@@ -56,7 +54,7 @@ int cmd_bench(int argc, char** argv) {
       ("steps", po::value(&opt.steps)->default_value(-1), "timed steps per run (-1: the case's default)")
       ("particles", po::value(&opt.particles)->default_value(20000), "particles per specimen")
       ("repeat", po::value(&repeat)->default_value(1), "runs per case; > 1 adds a median line")
-      ("threads", po::value(&opt.threads)->default_value(1), "threads (OpenMP)")
+      ("threads", po::value(&opt.threads)->default_value(1), "engine threads (results are the same for any count)")
       ("seed", po::value(&opt.seed)->default_value(1), "specimen seed")
       ("dump", po::value(&opt.dump), "write the final state of the last run to this file (for checking physics)");
   po::variables_map vm;
@@ -75,11 +73,7 @@ int cmd_bench(int argc, char** argv) {
   if (opt.particles < 2) input_error("--particles ", opt.particles, ": expected at least 2");
   if (repeat < 1) input_error("--repeat ", repeat, ": expected at least 1");
   if (opt.threads < 1) input_error("--threads ", opt.threads, ": expected at least 1");
-#ifdef DEMLAB_OPENMP
-  omp_set_num_threads(opt.threads);
-#else
-  if (opt.threads != 1) input_error("--threads ", opt.threads, ": this build has no OpenMP (DEMLAB_OPENMP=OFF)");
-#endif
+  set_default_threads(opt.threads);
   std::vector<const bench::CaseInfo*> run;
   if (case_name == "all") {
     for (const auto& c : bench::cases()) run.push_back(&c);

@@ -18,6 +18,7 @@
 
 #include "cli/commands.hpp"
 #include "engine/core/error.hpp"
+#include "engine/core/thread_pool.hpp"
 #include "engine/io/run_file.hpp"
 #include "engine/io/vtk.hpp"
 #include "lua/lua_state.hpp"
@@ -103,6 +104,7 @@ int cmd_run(int argc, char** argv) {
   std::vector<std::string> sets;
   std::string material, out, vtk, protocol;
   uint64_t seed = 1;
+  int threads = 0;
   bool unsafe_lua = false;
   opts.add_options()
       ("help,h", "show this help")
@@ -111,6 +113,8 @@ int cmd_run(int argc, char** argv) {
       ("out,o", po::value(&out), "run file to write (default: <protocol name>.h5 in the current directory)")
       ("vtk", po::value(&vtk), "also write particle snapshots as VTK (.vtu + .pvd) into this directory")
       ("seed", po::value(&seed)->default_value(1), "random seed (specimen generation and anything else random)")
+      ("threads", po::value(&threads)->default_value(0),
+       "engine threads; 0: $DEMLAB_THREADS, else every core (results are the same for any count)")
       ("unsafe-lua", po::bool_switch(&unsafe_lua),
        "lift the protocol sandbox: all Lua libraries (io, os, C modules) and file reads anywhere");
   po::options_description hidden;
@@ -140,6 +144,12 @@ int cmd_run(int argc, char** argv) {
     std::cerr << "demlab run: protocol file '" << protocol << "' not found\n";
     return 2;
   }
+
+  if (threads < 0) {
+    std::cerr << "demlab run: --threads " << threads << ": expected >= 1, or 0 for automatic\n";
+    return 2;
+  }
+  set_default_threads(threads > 0 ? threads : automatic_threads());
 
   lua::RunContext ctx;
   ctx.sandboxed = !unsafe_lua;

@@ -8,7 +8,9 @@
 #include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
+#include <string>
 #include <map>
 #include <set>
 #include <thread>
@@ -42,6 +44,12 @@ pid_t spawn(const Job& job) {
 std::vector<JobResult> run_jobs(const std::vector<Job>& jobs, int parallel,
                                 const std::function<void(const JobResult&)>& on_done) {
   if (parallel < 1) input_error("--jobs = ", parallel, ", expected >= 1");
+  // The jobs share the cores: each sub-run's engine gets its part of them
+  // (results do not depend on it), unless the user set DEMLAB_THREADS.
+  if (!std::getenv("DEMLAB_THREADS")) {
+    const int share = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / parallel);
+    setenv("DEMLAB_THREADS", std::to_string(share).c_str(), 1);
+  }
   using Clock = std::chrono::steady_clock;
   std::vector<JobResult> results(jobs.size());
   std::map<pid_t, std::pair<int, Clock::time_point>> running;

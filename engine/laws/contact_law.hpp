@@ -47,9 +47,27 @@ struct LawTally {
   int64_t bonds_intact = 0;
   int64_t broke_tension = 0;       // bonds failed this step in tension (R_n)
   int64_t broke_shear = 0;         // bonds failed this step in shear (R_T)
+
+  LawTally& operator+=(const LawTally& o) {
+    elastic_energy += o.elastic_energy;
+    friction_work += o.friction_work;
+    damping_work += o.damping_work;
+    broken_bond_energy += o.broken_bond_energy;
+    force_sum += o.force_sum;
+    active += o.active;
+    bonds_intact += o.bonds_intact;
+    broke_tension += o.broke_tension;
+    broke_shear += o.broke_shear;
+    return *this;
+  }
 };
 
-// Where a law writes forces: the particle arrays, or a thread's own copy.
+// Where the particle–particle forces go. With one thread the law adds them
+// straight into the particle arrays (scatter). With more, each contact's
+// result is written to its own slot and the engine gathers them per particle
+// afterwards, adding each particle's contributions in contact order: the same
+// additions in the same order as the scatter, so the forces are bitwise the
+// same for every thread count.
 template <int D>
 struct ForceSink {
   typename Dim<D>::Vec* f;
@@ -57,14 +75,45 @@ struct ForceSink {
 };
 
 template <int D>
+struct ContactSlots {
+  typename Dim<D>::Vec* f = nullptr;   // per contact: force on i (−f on j); nullptr: scatter
+  typename Dim<D>::Ang* t = nullptr;   // per contact: torque on i at 2k, on j at 2k + 1
+};
+
+template <int D>
 struct ContactBatch {
+  using Vec = typename Dim<D>::Vec;
+  using Ang = typename Dim<D>::Ang;
   const ParticleStore<D>* p;
   const Pair* pairs;
   double* history;  // stride = law.history_size()
-  int begin, end;   // the range of this call (a thread's share)
+  int begin, end;   // the range of this call (one block of contacts)
   double dt;
   ForceSink<D> sink;
   LawTally* tally;
+  ContactSlots<D> slots = {};
+
+  // Contact k (pair i, j) pushes i with f and j with −f and twists them by ti and tj.
+  void emit(int k, int i, int j, const Vec& f, const Ang& ti, const Ang& tj) const {
+    if (slots.f) {
+      slots.f[k] = f;
+      slots.t[2 * k] = ti;
+      slots.t[2 * k + 1] = tj;
+    } else {
+      sink.f[i] += f;
+      sink.f[j] -= f;
+      sink.t[i] += ti;
+      sink.t[j] += tj;
+    }
+  }
+  // Contact k carries no force this step (its slot would hold last step's).
+  void emit_none(int k) const {
+    if (slots.f) {
+      slots.f[k] = Vec::Zero();
+      slots.t[2 * k] = Dim<D>::ang_zero();
+      slots.t[2 * k + 1] = Dim<D>::ang_zero();
+    }
+  }
 };
 
 template <int D>

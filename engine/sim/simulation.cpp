@@ -8,6 +8,17 @@
 namespace demlab {
 namespace {
 
+// Fixed work blocks: the cut depends on the problem only, never on the thread
+// count, so partial sums kept per block and added in block order come out the
+// same for any number of threads.
+constexpr int kContactBlock = 4096;
+constexpr int kParticleBlock = 2048;
+
+int blocks_of(int n, int block) { return (n + block - 1) / block; }
+
+}  // namespace
+namespace {
+
 template <class V>
 bool finite(const V& v) {
   return v.allFinite();
@@ -22,6 +33,7 @@ template <int D>
 Simulation<D>::Simulation(double thickness) : thickness_(D == 2 ? thickness : 1.0) {
   if (!(thickness > 0.0) || !std::isfinite(thickness))
     input_error("disc thickness = ", thickness, " m, expected a finite value > 0");
+  set_threads(default_threads());
 }
 
 template <int D>
@@ -301,6 +313,7 @@ void Simulation<D>::rebuild_contacts() {
     s.contacts.merge(s.fresh);
     s.wall_contacts.merge(s.fresh_walls);
   }
+  gather_stale_ = true;
   x_at_build_ = p_.x;
   wall_at_build_.resize(walls_.size());
   for (int w = 0; w < nw; ++w) wall_at_build_[w] = walls_[w].point;
@@ -320,19 +333,122 @@ bool Simulation<D>::needs_rebuild() const {
 }
 
 template <int D>
-void Simulation<D>::compute_forces(LawTally& tally) {
+template <class F>
+void Simulation<D>::parallel_blocks(int blocks, F&& fn) {
+  if (pool_) {
+    pool_->run(blocks, fn);
+  } else {
+    for (int b = 0; b < blocks; ++b) fn(b);
+  }
+}
+
+template <int D>
+void Simulation<D>::set_threads(int threads) {
+  if (threads < 1) input_error("threads = ", threads, ", expected >= 1");
+  if (threads == threads_ && (threads == 1) == !pool_) return;
+  threads_ = threads;
+  pool_ = threads > 1 ? std::make_unique<ThreadPool>(threads) : nullptr;
+  gather_stale_ = true;
+}
+
+template <int D>
+void Simulation<D>::build_gather_index() {
   const int n = p_.size();
-  std::fill(p_.f.begin(), p_.f.end(), Vec::Zero());
-  std::fill(p_.t.begin(), p_.t.end(), T::ang_zero());
+  gather_start_.assign(n + 1, 0);
+  for (const LawSlot& s : laws_)
+    for (const Pair& pr : s.contacts.pairs) {
+      ++gather_start_[pr.i + 1];
+      ++gather_start_[pr.j + 1];
+    }
+  for (int i = 0; i < n; ++i) gather_start_[i + 1] += gather_start_[i];
+  gather_entry_.resize(gather_start_[n]);
+  std::vector<int> next(gather_start_.begin(), gather_start_.end() - 1);  // at rebuilds only
+  // Slots in increasing order, so each particle's entries are in contact order.
+  for (size_t k = 0; k < laws_.size(); ++k) {
+    const std::vector<Pair>& pairs = laws_[k].contacts.pairs;
+    for (size_t c = 0; c < pairs.size(); ++c) {
+      const int slot = slot_offset_[k] + static_cast<int>(c);
+      gather_entry_[next[pairs[c].i]++] = 2 * slot;
+      gather_entry_[next[pairs[c].j]++] = 2 * slot + 1;
+    }
+  }
+  gather_stale_ = false;
+}
+
+template <int D>
+void Simulation<D>::gather_forces() {
+  const int n = p_.size();
+  const Vec* sf = slot_f_.data();
+  const Ang* st = slot_t_.data();
+  parallel_blocks(blocks_of(n, kParticleBlock), [&](int blk) {
+    const int end = std::min(n, (blk + 1) * kParticleBlock);
+    for (int i = blk * kParticleBlock; i < end; ++i) {
+      Vec f = Vec::Zero();
+      Ang t = T::ang_zero();
+      for (int e = gather_start_[i]; e < gather_start_[i + 1]; ++e) {
+        const int entry = gather_entry_[e];
+        // −1·F is exact, and a + (−b) is a − b: the scatter's own arithmetic.
+        f += (1.0 - 2.0 * (entry & 1)) * sf[entry >> 1];
+        t += st[entry];
+      }
+      p_.f[i] = f;
+      p_.t[i] = t;
+    }
+  });
+}
+
+template <int D>
+void Simulation<D>::contact_forces(LawTally& tally) {
+  const bool gather = pool_ != nullptr;
+  int slots = 0, blocks = 0;
+  slot_offset_.resize(laws_.size());
+  for (size_t k = 0; k < laws_.size(); ++k) {
+    slot_offset_[k] = slots;
+    slots += laws_[k].contacts.size();
+    blocks += blocks_of(laws_[k].contacts.size(), kContactBlock);
+  }
+  if (gather) {
+    slot_f_.resize(slots);
+    slot_t_.resize(2 * static_cast<size_t>(slots));
+    if (gather_stale_ || static_cast<int>(gather_start_.size()) != p_.size() + 1) build_gather_index();
+  } else {
+    std::fill(p_.f.begin(), p_.f.end(), Vec::Zero());
+    std::fill(p_.t.begin(), p_.t.end(), T::ang_zero());
+  }
+  block_tally_.assign(blocks, LawTally{});
+  const ForceSink<D> sink{p_.f.data(), p_.t.data()};
+  int first_block = 0;
+  for (size_t k = 0; k < laws_.size(); ++k) {
+    LawSlot& s = laws_[k];
+    const int n = s.contacts.size();
+    ContactSlots<D> out;
+    if (gather) {
+      out.f = slot_f_.data() + slot_offset_[k];
+      out.t = slot_t_.data() + 2 * static_cast<size_t>(slot_offset_[k]);
+    }
+    LawTally* tallies = block_tally_.data() + first_block;
+    const int nb = blocks_of(n, kContactBlock);
+    parallel_blocks(nb, [&](int blk) {
+      ContactBatch<D> b{&p_, s.contacts.pairs.data(), s.contacts.history.data(), blk * kContactBlock,
+                        std::min(n, (blk + 1) * kContactBlock), dt_, sink, tallies + blk, out};
+      s.law->compute(b);
+    });
+    first_block += nb;
+  }
+  for (const LawTally& t : block_tally_) tally += t;
+  if (gather) gather_forces();
+}
+
+template <int D>
+void Simulation<D>::compute_forces(LawTally& tally) {
   for (PlaneWall<D>& w : walls_) w.force.setZero();
   wall_force_.assign(walls_.size(), Vec::Zero());
   wall_work_.assign(walls_.size(), 0.0);
-  const ForceSink<D> sink{p_.f.data(), p_.t.data()};
-  for (LawSlot& s : laws_) {
-    ContactBatch<D> b{&p_, s.contacts.pairs.data(), s.contacts.history.data(), 0, s.contacts.size(), dt_, sink, &tally};
-    s.law->compute(b);
-  }
+  contact_forces(tally);
   const int64_t pp_active = tally.active;
+  // Walls touch few particles: one serial pass, after the particle contacts
+  // as the scatter order has it.
+  const ForceSink<D> sink{p_.f.data(), p_.t.data()};
   for (LawSlot& s : laws_) {
     WallBatch<D> b{&p_, walls_.data(), s.wall_contacts.pairs.data(), s.wall_contacts.history.data(),
                    s.wall_contacts.size(), dt_, sink, wall_force_.data(), wall_work_.data(), &tally};
@@ -349,82 +465,116 @@ void Simulation<D>::compute_forces(LawTally& tally) {
     g.force.setZero();
     for (int i : g.members) g.force += p_.f[i];
   }
-  // §4: the unbalanced force certifies equilibrium and quasi-static loading.
-  double resultant = 0.0;
-  int n_free = 0;
-  for (int i = 0; i < n; ++i) {
-    if (p_.is_fixed(i)) continue;
-    p_.f[i] += p_.m[i] * gravity_;
-    resultant += p_.f[i].norm();
-    ++n_free;
-  }
+  const double mean_resultant = add_gravity();
   stats_.mean_contact_force = tally.active > 0 ? tally.force_sum / tally.active : 0.0;
-  const double mean_resultant = n_free > 0 ? resultant / n_free : 0.0;
   if (stats_.mean_contact_force > 0.0)
     stats_.unbalanced_ratio = mean_resultant / stats_.mean_contact_force;
   else
     stats_.unbalanced_ratio = mean_resultant > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
 }
 
+// Returns the mean resultant force on the free particles [N].
+template <int D>
+double Simulation<D>::add_gravity() {
+  // §4: the unbalanced force certifies equilibrium and quasi-static loading.
+  const int n = p_.size();
+  const int nb = blocks_of(n, kParticleBlock);
+  block_sums_.assign(nb, BlockSums{});
+  parallel_blocks(nb, [&](int blk) {
+    BlockSums& sum = block_sums_[blk];
+    const int end = std::min(n, (blk + 1) * kParticleBlock);
+    for (int i = blk * kParticleBlock; i < end; ++i) {
+      if (p_.is_fixed(i)) continue;
+      p_.f[i] += p_.m[i] * gravity_;
+      sum.resultant += p_.f[i].norm();
+      ++sum.n_free;
+    }
+  });
+  double resultant = 0.0;
+  int n_free = 0;
+  for (const BlockSums& sum : block_sums_) {
+    resultant += sum.resultant;
+    n_free += sum.n_free;
+  }
+  return n_free > 0 ? resultant / n_free : 0.0;
+}
+
 template <int D>
 void Simulation<D>::integrate(const LawTally& tally) {
   const int n = p_.size();
   const double dt = dt_;
-  double ke_t = 0.0, ke_r = 0.0, damp = 0.0, grav = 0.0, clamp = 0.0;
-  double max_d2 = 0.0;
   const GlobalDamping dmp = damping_;
-  for (int i = 0; i < n; ++i) {
-    Vec& v = p_.v[i];
-    Ang& w = p_.w[i];
-    if (p_.is_fixed(i)) {
-      clamp -= p_.f[i].dot(v) * dt;  // the constraint cancels the contact force
-      ke_t += 0.5 * p_.m[i] * v.squaredNorm();
-      ke_r += 0.5 * p_.inertia[i] * T::ang_norm2(w);
-    } else {
-      // eq. 3, 5–8: central differences; velocities live at half steps.
-      Vec fd = Vec::Zero();
-      if (dmp.kind == GlobalDamping::kViscous) {
-        fd = -dmp.alpha_t * p_.m[i] * v;
-      } else if (dmp.kind == GlobalDamping::kLocal) {
-        for (int c = 0; c < D; ++c) fd[c] = -dmp.alpha_t * std::abs(p_.f[i][c]) * sign(v[c]);
+  const int nb = blocks_of(n, kParticleBlock);
+  block_sums_.assign(nb, BlockSums{});
+  parallel_blocks(nb, [&](int blk) {
+    BlockSums& sum = block_sums_[blk];
+    const int end = std::min(n, (blk + 1) * kParticleBlock);
+    for (int i = blk * kParticleBlock; i < end; ++i) {
+      Vec& v = p_.v[i];
+      Ang& w = p_.w[i];
+      if (p_.is_fixed(i)) {
+        sum.clamp -= p_.f[i].dot(v) * dt;  // the constraint cancels the contact force
+        sum.ke_t += 0.5 * p_.m[i] * v.squaredNorm();
+        sum.ke_r += 0.5 * p_.inertia[i] * T::ang_norm2(w);
+      } else {
+        // eq. 3, 5–8: central differences; velocities live at half steps.
+        Vec fd = Vec::Zero();
+        if (dmp.kind == GlobalDamping::kViscous) {
+          fd = -dmp.alpha_t * p_.m[i] * v;
+        } else if (dmp.kind == GlobalDamping::kLocal) {
+          for (int c = 0; c < D; ++c) fd[c] = -dmp.alpha_t * std::abs(p_.f[i][c]) * sign(v[c]);
+        }
+        const Vec v_new = v + dt * p_.inv_m[i] * (p_.f[i] + fd);
+        const Vec v_mid = 0.5 * (v + v_new);
+        sum.damp -= fd.dot(v_mid) * dt;
+        sum.ke_t += 0.5 * p_.m[i] * v_mid.squaredNorm();
+        sum.grav += p_.m[i] * gravity_.dot(v_new) * dt;
+        v = v_new;
       }
-      const Vec v_new = v + dt * p_.inv_m[i] * (p_.f[i] + fd);
-      const Vec v_mid = 0.5 * (v + v_new);
-      damp -= fd.dot(v_mid) * dt;
-      ke_t += 0.5 * p_.m[i] * v_mid.squaredNorm();
-      grav += p_.m[i] * gravity_.dot(v_new) * dt;
-      v = v_new;
-    }
-    if (!(p_.flags[i] & kNoRotate)) {
-      // eq. 4, 9–11 (2D: eq. 12; 3D: eq. 14–17).
-      Ang td = T::ang_zero();
-      if (dmp.kind == GlobalDamping::kViscous) {
-        td = -dmp.alpha_r * p_.inertia[i] * w;
-      } else if (dmp.kind == GlobalDamping::kLocal) {
-        if constexpr (D == 2) {
-          td = -dmp.alpha_r * std::abs(p_.t[i]) * sign(w);
+      if (!(p_.flags[i] & kNoRotate)) {
+        // eq. 4, 9–11 (2D: eq. 12; 3D: eq. 14–17).
+        Ang td = T::ang_zero();
+        if (dmp.kind == GlobalDamping::kViscous) {
+          td = -dmp.alpha_r * p_.inertia[i] * w;
+        } else if (dmp.kind == GlobalDamping::kLocal) {
+          if constexpr (D == 2) {
+            td = -dmp.alpha_r * std::abs(p_.t[i]) * sign(w);
+          } else {
+            for (int c = 0; c < 3; ++c) td[c] = -dmp.alpha_r * std::abs(p_.t[i][c]) * sign(w[c]);
+          }
+        }
+        if (!p_.is_fixed(i)) {
+          const Ang w_new = w + dt * p_.inv_inertia[i] * (p_.t[i] + td);
+          const Ang w_mid = 0.5 * (w + w_new);
+          sum.damp -= T::ang_dot(td, w_mid) * dt;
+          sum.ke_r += 0.5 * p_.inertia[i] * T::ang_norm2(w_mid);
+          w = w_new;
+        }
+        T::advance(p_.q[i], w, dt);
+      }
+      p_.x[i] += dt * v;
+      const double d2 = (p_.x[i] - x_at_build_[i]).squaredNorm();
+      if (!(d2 <= sum.max_d2)) {
+        if (!std::isfinite(d2)) {
+          if (sum.bad < 0) sum.bad = i;
         } else {
-          for (int c = 0; c < 3; ++c) td[c] = -dmp.alpha_r * std::abs(p_.t[i][c]) * sign(w[c]);
+          sum.max_d2 = d2;
         }
       }
-      if (!p_.is_fixed(i)) {
-        const Ang w_new = w + dt * p_.inv_inertia[i] * (p_.t[i] + td);
-        const Ang w_mid = 0.5 * (w + w_new);
-        damp -= T::ang_dot(td, w_mid) * dt;
-        ke_r += 0.5 * p_.inertia[i] * T::ang_norm2(w_mid);
-        w = w_new;
-      }
-      T::advance(p_.q[i], w, dt);
     }
-    p_.x[i] += dt * v;
-    const double d2 = (p_.x[i] - x_at_build_[i]).squaredNorm();
-    if (!(d2 <= max_d2)) {
-      if (!std::isfinite(d2))
-        simulation_error("step ", steps_, ": particle ", p_.id[i], " has a non-finite position; the run diverged "
-                         "(time step ", dt, " s against a critical ", critical_time_step_unchecked(),
-                         " s; check the stiffnesses and Δt)");
-      max_d2 = d2;
-    }
+  });
+  double ke_t = 0.0, ke_r = 0.0, damp = 0.0, grav = 0.0, clamp = 0.0, max_d2 = 0.0;
+  for (const BlockSums& sum : block_sums_) {
+    if (sum.bad >= 0)
+      simulation_error("step ", steps_, ": particle ", p_.id[sum.bad], " has a non-finite position; the run diverged "
+                       "(time step ", dt, " s against a critical ", critical_time_step_unchecked(),
+                       " s; check the stiffnesses and Δt)");
+    ke_t += sum.ke_t;
+    ke_r += sum.ke_r;
+    damp += sum.damp;
+    grav += sum.grav;
+    clamp += sum.clamp;
+    max_d2 = std::max(max_d2, sum.max_d2);
   }
   for (size_t w = 0; w < walls_.size(); ++w) walls_[w].point += dt * walls_[w].velocity;
   max_disp2_ = max_d2;
@@ -563,6 +713,7 @@ void Simulation<D>::remove_particles(std::vector<int> indices) {
     x_at_build_.resize(o);
   }
   if (thermal_) thermal_->compact(keep);
+  gather_stale_ = true;
 }
 
 template <int D>
@@ -589,6 +740,7 @@ void Simulation<D>::sort_particles() {
   }
   for (ClampGroup<D>& g : groups_)
     for (int& i : g.members) i = rank_[i];
+  gather_stale_ = true;
   auto permute = [&](auto& a) {
     if (static_cast<int>(a.size()) != n) return;
     std::remove_reference_t<decltype(a)> out(n);

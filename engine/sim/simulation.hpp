@@ -16,6 +16,7 @@
 #include "engine/contact/contact_list.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/particle_store.hpp"
+#include "engine/core/thread_pool.hpp"
 #include "engine/laws/contact_law.hpp"
 #include "engine/sim/energy.hpp"
 #include "engine/thermal/thermal.hpp"
@@ -151,6 +152,14 @@ class Simulation {
   void set_sort_interval(int rebuilds);
   int index_of(int64_t id) const;  // -1 if no such particle (removed)
 
+  // Threads of the force and integration passes (default: default_threads()).
+  // Every result (positions, forces, energies, the run file) is bitwise the
+  // same for any thread count: the work is cut into fixed blocks, forces are
+  // gathered per particle in contact order and partial sums added in block
+  // order.
+  void set_threads(int threads);
+  int threads() const { return threads_; }
+
  private:
   struct LawSlot {
     std::unique_ptr<ContactLaw<D>> law;
@@ -163,7 +172,13 @@ class Simulation {
   void ensure_valid();
   bool needs_rebuild() const;
   void compute_forces(LawTally& tally);
+  void contact_forces(LawTally& tally);
+  void build_gather_index();
+  void gather_forces();
+  double add_gravity();
   void integrate(const LawTally& tally);
+  template <class F>
+  void parallel_blocks(int blocks, F&& fn);
   int pair_law(int i, int j) const;
   int add_law(const std::string& name, const LawParams& params);
   double critical_time_step_unchecked() const;
@@ -206,6 +221,24 @@ class Simulation {
   int rebuilds_since_sort_ = -1; // -1: due at the next rebuild
   std::vector<int> order_, rank_;
   mutable std::vector<int> index_by_id_;  // rebuilt by index_of when stale
+
+  // Parallel passes (threads_ > 1): per-contact force slots of every law's
+  // contacts back to back (law k's start at slot_offset_[k]), and per
+  // particle the slots to add, in order (entry 2·slot + role, role 1 for j).
+  int threads_ = 1;
+  std::unique_ptr<ThreadPool> pool_;
+  std::vector<Vec> slot_f_;
+  std::vector<Ang> slot_t_;
+  std::vector<int> slot_offset_;
+  std::vector<int> gather_start_, gather_entry_;
+  bool gather_stale_ = true;
+  std::vector<LawTally> block_tally_;
+  struct BlockSums {
+    double ke_t = 0, ke_r = 0, damp = 0, grav = 0, clamp = 0, max_d2 = 0, resultant = 0;
+    int n_free = 0;
+    int bad = -1;  // first particle of the block with a non-finite position
+  };
+  std::vector<BlockSums> block_sums_;
 };
 
 }  // namespace demlab

@@ -63,6 +63,7 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
     const double gap = dist - p.r[i] - p.r[j];  // eq. 43
     if (!bonded && gap > 0.0) {
       for (int c = 0; c < D; ++c) h[kFt + c] = 0.0;  // friction spring forgets a lost contact
+      b.emit_none(k);
       continue;
     }
     Vec arm_i, arm_j;
@@ -104,7 +105,10 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
         h[kBeta] = 0.0;
         now_bonded = false;
         for (int c = 0; c < D; ++c) h[kFt + c] = fail_t ? ft[c] : 0.0;
-        if (gap > 0.0) continue;
+        if (gap > 0.0) {
+          b.emit_none(k);
+          continue;
+        }
       } else {
         ++tally.bonds_intact;
       }
@@ -133,10 +137,8 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
     tally.elastic_energy += 0.5 * fn * fn / kn + 0.5 * ft.squaredNorm() / kt_;
     tally.force_sum += std::sqrt(fn * fn + ft.squaredNorm());
     ++tally.active;
-    b.sink.f[i] += f;
-    b.sink.f[j] -= f;
-    b.sink.t[i] += T::cross(arm_i, f - central * n);
-    b.sink.t[j] -= T::cross(arm_j, f - central * n);
+    const Vec f_off = f - central * n;  // the central part has no arm
+    b.emit(k, i, j, f, T::cross(arm_i, f_off), -T::cross(arm_j, f_off));
   }
 }
 

@@ -78,6 +78,7 @@ void HertzMindlin<D>::compute(ContactBatch<D>& b) const {
     const double delta = p.r[i] + p.r[j] - dist;
     if (delta <= 0.0) {
       for (int c = 0; c < D; ++c) h[c] = 0.0;
+      b.emit_none(k);
       continue;
     }
     const Vec n = d / dist;
@@ -91,10 +92,7 @@ void HertzMindlin<D>::compute(ContactBatch<D>& b) const {
     b.tally->friction_work += c.friction_work;
     b.tally->force_sum += c.f.norm();
     ++b.tally->active;
-    b.sink.f[i] += c.f;
-    b.sink.f[j] -= c.f;
-    b.sink.t[i] += T::cross(arm_i, c.f);
-    b.sink.t[j] -= T::cross(arm_j, c.f);
+    b.emit(k, i, j, c.f, T::cross(arm_i, c.f), -T::cross(arm_j, c.f));
   }
 }
 

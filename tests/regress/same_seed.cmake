@@ -1,6 +1,6 @@
 # Determinism (README "Reproducibility"): with the clock pinned by
 # SOURCE_DATE_EPOCH, two runs of one protocol, material and seed write
-# byte-identical run files, whatever OMP_NUM_THREADS says; another seed
+# byte-identical run files, on 1 thread or 2 (--threads); another seed
 # writes a different file (so the comparison can fail at all).
 #   cmake -DBIN=demlab -DPROTOCOL=p.lua -DOUT=dir -P same_seed.cmake
 cmake_minimum_required(VERSION 3.25)  # policies of the build (IN_LIST, ...) in script mode
@@ -8,8 +8,9 @@ file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
 
 function(run_once file seed threads)
-  execute_process(COMMAND ${CMAKE_COMMAND} -E env SOURCE_DATE_EPOCH=1700000000 OMP_NUM_THREADS=${threads}
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env SOURCE_DATE_EPOCH=1700000000
                           ${BIN} run ${PROTOCOL} --material sandstone_berea --set n=120 --seed ${seed} --out ${file}
+                          --threads ${threads}
                           ${ARGN}
                   RESULT_VARIABLE code OUTPUT_QUIET ERROR_VARIABLE err)
   if(NOT code EQUAL 0)
@@ -39,4 +40,4 @@ execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${OUT}/a3.h5 ${OUT}/b3
 if(NOT same3 EQUAL 0)
   message(FATAL_ERROR "two 3D runs with seed 5 wrote different files: ${OUT}/a3.h5 ${OUT}/b3.h5")
 endif()
-message("3D, seed 5 twice: identical")
+message("3D, seed 5 twice (1 and 2 threads): identical")

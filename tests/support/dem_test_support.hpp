@@ -3,6 +3,8 @@
 // particle masses and a brute-force pair search. Everything here is written
 // from the formulas in DESIGN.md §2, not from the engine code, so that tests
 // compare the engine with an independent calculation.
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -57,6 +59,44 @@ std::vector<std::pair<int, int>> brute_force_pairs(const std::vector<typename Di
       if (inclusive ? gap <= limit : gap < limit) out.emplace_back(i, j);
     }
   return out;
+}
+
+// A bonded block of na × nb × nc slightly jittered particles (nb ignored in
+// 2D) on a square lattice of spacing 2 r0, r0 = 1 mm, added in a scrambled
+// order (so a sort really moves particles), crushed between a clamped bottom
+// layer "bottom" at rest and a top layer "top" pushed down at 0.5 m/s: bonds
+// break and frictional contacts slide within a few hundred steps. A small
+// Verlet tolerance makes for many rebuilds.
+template <int D>
+void bonded_crush(Simulation<D>& sim, std::array<int, 3> cells_per_axis, uint64_t seed = 7) {
+  using Vec = typename Dim<D>::Vec;
+  const double r0 = 1e-3;
+  sim.add_material(cimne("rock", 2600, 1e7, 5e6, 3e6, 40.0, 60.0, 0.5, 0.1));
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.03 * r0, 0.03 * r0);
+  std::uniform_real_distribution<double> size(0.97 * r0, 1.0 * r0);
+  const int na = cells_per_axis[0], nb = D == 2 ? 1 : cells_per_axis[1], nc = cells_per_axis[2];
+  std::vector<int> bottom, top;
+  std::vector<std::array<int, 3>> cells;
+  for (int c = 0; c < nc; ++c)
+    for (int b = 0; b < nb; ++b)
+      for (int a = 0; a < na; ++a) cells.push_back({a, b, c});
+  std::shuffle(cells.begin(), cells.end(), rng);
+  for (auto [a, b, c] : cells) {
+    Vec x = Vec::Zero();
+    x[0] = 2 * r0 * a + jitter(rng);
+    x[D - 1] = 2 * r0 * c + jitter(rng);
+    if constexpr (D == 3) x[1] = 2 * r0 * b + jitter(rng);
+    const int i = sim.add_particle(x, size(rng), 0);
+    if (c == 0) bottom.push_back(i);
+    if (c == nc - 1) top.push_back(i);
+  }
+  Vec up = Vec::Zero();
+  up[D - 1] = 1.0;
+  sim.add_group("bottom", bottom);
+  sim.add_group("top", top, -0.5 * up);
+  sim.set_skin(0.02 * r0);
+  sim.create_bonds(0.05 * r0);
 }
 
 }  // namespace demlab::test

@@ -13,7 +13,6 @@
 
 #include <algorithm>
 #include <map>
-#include <random>
 
 #include "engine/sim/simulation.hpp"
 #include "tests/support/dem_test_support.hpp"
@@ -22,42 +21,8 @@ namespace demlab {
 namespace {
 
 template <int D>
-struct Crush {
-  Simulation<D> sim;
-  std::vector<int64_t> bottom_ids, top_ids;
-};
-
-template <int D>
 void build(Simulation<D>& sim, int sort_interval) {
-  using Vec = typename Dim<D>::Vec;
-  const double r0 = 1e-3;
-  sim.add_material(test::cimne("rock", 2600, 1e7, 5e6, 3e6, 40.0, 60.0, 0.5, 0.1));
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> jitter(-0.03 * r0, 0.03 * r0);
-  std::uniform_real_distribution<double> size(0.97 * r0, 1.0 * r0);
-  const int na = 12, nb = D == 2 ? 1 : 6, nc = 14;
-  std::vector<int> bottom, top;
-  // Filled in a scrambled order, so that a sort really moves particles.
-  std::vector<std::array<int, 3>> cells;
-  for (int c = 0; c < nc; ++c)
-    for (int b = 0; b < nb; ++b)
-      for (int a = 0; a < na; ++a) cells.push_back({a, b, c});
-  std::shuffle(cells.begin(), cells.end(), rng);
-  for (auto [a, b, c] : cells) {
-    Vec x = Vec::Zero();
-    x[0] = 2 * r0 * a + jitter(rng);
-    x[D - 1] = 2 * r0 * c + jitter(rng);
-    if constexpr (D == 3) x[1] = 2 * r0 * b + jitter(rng);
-    const int i = sim.add_particle(x, size(rng), 0);
-    if (c == 0) bottom.push_back(i);
-    if (c == nc - 1) top.push_back(i);
-  }
-  Vec up = Vec::Zero();
-  up[D - 1] = 1.0;
-  sim.add_group("bottom", bottom);
-  sim.add_group("top", top, -0.5 * up);
-  sim.set_skin(0.02 * r0);  // small, for many rebuilds (and sorts) in a short run
-  sim.create_bonds(0.05 * r0);
+  test::bonded_crush(sim, {12, D == 2 ? 1 : 6, 14});
   sim.set_sort_interval(sort_interval);
 }
 

@@ -1,0 +1,116 @@
+#include "engine/core/thread_pool.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <string>
+
+#include "engine/core/error.hpp"
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define DEMLAB_CPU_RELAX() _mm_pause()
+#else
+#define DEMLAB_CPU_RELAX() std::this_thread::yield()
+#endif
+
+namespace demlab {
+namespace {
+
+// About 10–50 µs of spinning: longer than the gap between two passes of one
+// step, far shorter than a protocol's Lua work between steps.
+constexpr int kSpin = 4000;
+
+std::atomic<int> g_default_threads{1};
+
+}  // namespace
+
+int default_threads() { return g_default_threads.load(std::memory_order_relaxed); }
+void set_default_threads(int threads) { g_default_threads.store(std::max(1, threads), std::memory_order_relaxed); }
+
+int automatic_threads() {
+  if (const char* env = std::getenv("DEMLAB_THREADS"); env && *env) {
+    char* end = nullptr;
+    const long n = std::strtol(env, &end, 10);
+    if (*end != '\0' || n < 1 || n > 1024)
+      input_error("DEMLAB_THREADS = '", env, "': expected a whole number of threads from 1 to 1024");
+    return static_cast<int>(n);
+  }
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+ThreadPool::ThreadPool(int threads) : threads_(std::max(1, threads)) {
+  workers_.reserve(threads_ - 1);
+  for (int t = 1; t < threads_; ++t) workers_.emplace_back([this, t] { work(t); });
+}
+
+ThreadPool::~ThreadPool() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+    generation_.fetch_add(1, std::memory_order_release);
+  }
+  wake_.notify_all();
+  for (std::thread& w : workers_) w.join();
+}
+
+void ThreadPool::run_share(int thread) {
+  const int begin = static_cast<int>(static_cast<int64_t>(blocks_) * thread / threads_);
+  const int end = static_cast<int>(static_cast<int64_t>(blocks_) * (thread + 1) / threads_);
+  for (int b = begin; b < end; ++b) {
+    try {
+      job_(ctx_, b);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!error_) error_ = std::current_exception();
+    }
+  }
+}
+
+void ThreadPool::dispatch(int blocks, Job job, void* ctx) {
+  if (threads_ == 1 || blocks <= 1) {
+    for (int b = 0; b < blocks; ++b) job(ctx, b);
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    job_ = job;
+    ctx_ = ctx;
+    blocks_ = blocks;
+    error_ = nullptr;
+    pending_.store(threads_ - 1, std::memory_order_relaxed);
+    generation_.fetch_add(1, std::memory_order_release);
+  }
+  wake_.notify_all();
+  run_share(0);
+  for (int s = 0; s < kSpin && pending_.load(std::memory_order_acquire) != 0; ++s) DEMLAB_CPU_RELAX();
+  if (pending_.load(std::memory_order_acquire) != 0) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [this] { return pending_.load(std::memory_order_acquire) == 0; });
+  }
+  std::exception_ptr error;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    error = error_;
+  }
+  if (error) std::rethrow_exception(error);
+}
+
+void ThreadPool::work(int thread) {
+  uint64_t seen = 0;
+  for (;;) {
+    for (int s = 0; s < kSpin && generation_.load(std::memory_order_acquire) == seen; ++s) DEMLAB_CPU_RELAX();
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [&] { return generation_.load(std::memory_order_acquire) != seen; });
+      if (stop_) return;
+      seen = generation_.load(std::memory_order_acquire);
+    }
+    run_share(thread);
+    if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_.notify_one();
+    }
+  }
+}
+
+}  // namespace demlab

@@ -1,0 +1,87 @@
+// Threads change nothing. A bonded block crushed until bonds break, pressed
+// against a side wall, under gravity and local damping, re-sorted every 3rd
+// rebuild, runs on 1, 2 and 3 threads, and every particle array, the
+// energies, the step statistics and the wall and group forces must agree to
+// the bit. One thread scatters the forces straight into the particles; more
+// threads write per-contact slots and gather them per particle: two code
+// paths, so the test compares the gather with an independent reference. The
+// specimens span several blocks of the parallel passes (2048 particles,
+// 4096 contacts), so blocks really go to different threads.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "engine/sim/simulation.hpp"
+#include "tests/support/dem_test_support.hpp"
+
+namespace demlab {
+namespace {
+
+template <class V>
+bool same_bits(const std::vector<V>& a, const std::vector<V>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(V)) == 0;
+}
+template <class V>
+bool same_bits(const V& a, const V& b) {
+  return std::memcmp(&a, &b, sizeof(V)) == 0;
+}
+
+template <int D>
+void build(Simulation<D>& sim, int threads) {
+  using Vec = typename Dim<D>::Vec;
+  sim.set_threads(threads);
+  test::bonded_crush(sim, D == 2 ? std::array<int, 3>{60, 1, 40} : std::array<int, 3>{16, 12, 14});
+  Vec side = Vec::Zero();
+  side[0] = -0.98e-3;  // the left column overlaps it by up to ~5 % of r
+  sim.add_wall(side, Vec::UnitX(), Vec::Zero(), "side");
+  Vec g = Vec::Zero();
+  g[D - 1] = -9.81;
+  sim.set_gravity(g);
+  sim.set_damping({GlobalDamping::kLocal, 0.3, 0.3});
+  sim.set_sort_interval(3);
+}
+
+template <int D>
+void same_bits_for_any_thread_count(int64_t steps) {
+  Simulation<D> one;
+  build(one, 1);
+  one.step(steps);
+  ASSERT_GT(one.particles().size(), 2048);
+  ASSERT_GT(one.contacts(0).size(), 4096);
+  ASSERT_GT(one.stats().broken_tension + one.stats().broken_shear, 0) << "no bond broke: the test sees too little";
+  ASSERT_GT(one.stats().rebuilds, 5);
+  ASSERT_GT(one.stats().wall_contacts, 0);
+  for (int threads : {2, 3}) {
+    SCOPED_TRACE(testing::Message() << threads << " threads");
+    Simulation<D> many;
+    build(many, threads);
+    EXPECT_EQ(many.threads(), threads);
+    many.step(steps);
+    const auto& a = one.particles();
+    const auto& b = many.particles();
+    EXPECT_TRUE(same_bits(a.id, b.id));
+    EXPECT_TRUE(same_bits(a.x, b.x));
+    EXPECT_TRUE(same_bits(a.v, b.v));
+    EXPECT_TRUE(same_bits(a.w, b.w));
+    EXPECT_TRUE(same_bits(a.q, b.q));
+    EXPECT_TRUE(same_bits(a.f, b.f));
+    EXPECT_TRUE(same_bits(a.t, b.t));
+    EXPECT_TRUE(same_bits(one.contacts(0).history, many.contacts(0).history));
+    EXPECT_TRUE(same_bits(one.energy(), many.energy()));
+    EXPECT_TRUE(same_bits(one.stats(), many.stats()));
+    EXPECT_TRUE(same_bits(one.walls()[0].force, many.walls()[0].force));
+    for (size_t g = 0; g < one.groups().size(); ++g)
+      EXPECT_TRUE(same_bits(one.groups()[g].force, many.groups()[g].force)) << one.groups()[g].name;
+  }
+}
+
+TEST(Parallel, SameBitsForAnyThreadCount2D) { same_bits_for_any_thread_count<2>(800); }
+TEST(Parallel, SameBitsForAnyThreadCount3D) { same_bits_for_any_thread_count<3>(1200); }
+
+TEST(Parallel, ThreadsBelowOneAreRefused) {
+  Simulation<3> sim;
+  EXPECT_THROW(sim.set_threads(0), InputError);
+}
+
+}  // namespace
+}  // namespace demlab
