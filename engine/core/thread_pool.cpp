@@ -16,9 +16,10 @@
 namespace demlab {
 namespace {
 
-// About 10–50 µs of spinning: longer than the gap between two passes of one
-// step, far shorter than a protocol's Lua work between steps.
-constexpr int kSpin = 4000;
+// A few microseconds to some tens (a pause is 10–140 cycles, by CPU): longer
+// than the serial gap between two passes of one step, short enough not to
+// matter when the cores are shared with other work.
+constexpr int kSpin = 1000;
 
 std::atomic<int> g_default_threads{1};
 

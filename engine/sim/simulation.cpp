@@ -399,7 +399,6 @@ void Simulation<D>::gather_forces() {
 
 template <int D>
 void Simulation<D>::contact_forces(LawTally& tally) {
-  const bool gather = pool_ != nullptr;
   int slots = 0, blocks = 0;
   slot_offset_.resize(laws_.size());
   for (size_t k = 0; k < laws_.size(); ++k) {
@@ -407,6 +406,8 @@ void Simulation<D>::contact_forces(LawTally& tally) {
     slots += laws_[k].contacts.size();
     blocks += blocks_of(laws_[k].contacts.size(), kContactBlock);
   }
+  // One block leaves nothing to share: the scatter, which gives the same bits.
+  const bool gather = pool_ != nullptr && blocks > 1;
   if (gather) {
     slot_f_.resize(slots);
     slot_t_.resize(2 * static_cast<size_t>(slots));
