@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")"
 
 PACKAGES=(build-essential cmake ninja-build pkg-config git
-  libeigen3-dev libboost-program-options-dev libhdf5-dev liblua5.4-dev
+  libeigen3-dev libboost-program-options-dev libhdf5-dev zlib1g-dev liblua5.4-dev
   gnuplot-nox libgtest-dev libbenchmark-dev nlohmann-json3-dev
   libopenmpi-dev openmpi-bin)
 BUILD_DIR=${DEMLAB_BUILD_DIR:-build}

@@ -13,13 +13,17 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <sstream>
 
 #include "cli/commands.hpp"
 #include "engine/core/error.hpp"
+#include "engine/core/version.hpp"
+#include "engine/io/checkpoint.hpp"
 #include "engine/io/run_file.hpp"
 #include "engine/io/vtk.hpp"
+#include "lua/checkpoint.hpp"
 #include "lua/lua_state.hpp"
 #include "lua/run_context.hpp"
 #include "lua/sandbox.hpp"
@@ -101,7 +105,7 @@ class ProgressLine {
 int cmd_run(int argc, char** argv) {
   po::options_description opts("demlab run PROTOCOL.lua [options]\n\nRuns a lab protocol (Lua) and writes an HDF5 run file.\nOptions");
   std::vector<std::string> sets;
-  std::string material, out, vtk, protocol;
+  std::string material, out, vtk, protocol, checkpoint_every, checkpoint_file, restart;
   uint64_t seed = 1;
   bool unsafe_lua = false;
   opts.add_options()
@@ -112,7 +116,13 @@ int cmd_run(int argc, char** argv) {
       ("vtk", po::value(&vtk), "also write particle snapshots as VTK (.vtu + .pvd) into this directory")
       ("seed", po::value(&seed)->default_value(1), "random seed (specimen generation and anything else random)")
       ("unsafe-lua", po::bool_switch(&unsafe_lua),
-       "lift the protocol sandbox: all Lua libraries (io, os, C modules) and file reads anywhere");
+       "lift the protocol sandbox: all Lua libraries (io, os, C modules) and file reads anywhere")
+      ("checkpoint-every", po::value(&checkpoint_every),
+       "write a checkpoint every N steps (5000) or wall seconds (30s, 10m, 1h); SIGINT/SIGTERM then write a final one")
+      ("checkpoint", po::value(&checkpoint_file), "the checkpoint file (default: <run file>.ckpt)")
+      ("restart", po::value(&restart),
+       "continue the run a checkpoint file holds (protocol, --set, --seed and --material come from it); "
+       "the result is identical to the uninterrupted run");
   po::options_description hidden;
   hidden.add_options()("protocol", po::value(&protocol));
   po::options_description all;
@@ -131,6 +141,72 @@ int cmd_run(int argc, char** argv) {
     std::cout << opts << "\n";
     return 0;
   }
+  // --restart: the run's identity comes from the checkpoint; what is given again must match it
+  std::shared_ptr<lua::Checkpointing> ck;
+  std::map<std::string, std::string> set_map;
+  for (const std::string& s : sets) {
+    const size_t eq = s.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      std::cerr << "demlab run: --set " << s << ": expected name=value\n";
+      return 2;
+    }
+    set_map[s.substr(0, eq)] = s.substr(eq + 1);
+  }
+  if (!restart.empty()) {
+    try {
+      ck = std::make_shared<lua::Checkpointing>(lua::Checkpointing::read(restart));
+    } catch (const std::exception& e) {
+      std::cerr << "demlab run: cannot restart: " << e.what() << "\n";
+      return 2;
+    }
+    const lua::RunIdentity& id = ck->identity();
+    auto refuse = [&](const std::string& what) {
+      std::cerr << "demlab run: cannot restart from checkpoint '" << restart << "': " << what << "\n";
+      return 2;
+    };
+    auto join = [](const std::map<std::string, std::string>& m) {
+      std::string s;
+      for (const auto& [k, v] : m) s += (s.empty() ? "" : " ") + k + "=" + v;
+      return s.empty() ? std::string("none") : s;
+    };
+    if (id.program_version != kVersion || id.git_revision != kGitRevision)
+      return refuse("it was written by demlab " + id.program_version + " (" + id.git_revision + "), this is " + kVersion +
+                    " (" + kGitRevision + "); a restart continues bit for bit only on the program that began the run");
+    if (protocol.empty()) protocol = id.protocol;
+    if (vm.count("seed") && !vm["seed"].defaulted() && seed != id.seed)
+      return refuse("it was written for --seed " + std::to_string(id.seed) + ", not " + std::to_string(seed));
+    seed = id.seed;
+    if (vm.count("material") && material != id.material)
+      return refuse("it was written for --material '" + id.material + "', not '" + material + "'");
+    material = id.material;
+    if (!set_map.empty() && set_map != id.sets)
+      return refuse("it was written for --set " + join(id.sets) + ", not " + join(set_map) +
+                    " (give no --set to take the checkpoint's)");
+    set_map = id.sets;
+    if (unsafe_lua == id.sandboxed)
+      return refuse(std::string("it was written ") + (id.sandboxed ? "in the sandbox" : "with --unsafe-lua") +
+                    "; give the same setting");
+    if (vtk.empty()) vtk = id.vtk_dir;
+    if (out.empty()) out = id.out;
+    if (checkpoint_every.empty()) checkpoint_every = id.checkpoint_every;
+    if (checkpoint_file.empty()) checkpoint_file = id.checkpoint_path;
+    {
+      std::ifstream in(protocol);
+      std::ostringstream os;
+      os << in.rdbuf();
+      if (!in || fnv1a(os.str()) != id.protocol_hash)
+        return refuse("the protocol '" + protocol + "' is missing or changed since the checkpoint was written");
+    }
+    if (lua::library_hash(lua::library_dir()) != id.library_hash)
+      return refuse("the protocol library (" + lua::library_dir() + "/demlab/*.lua) changed since the checkpoint was written");
+    try {
+      const std::string mpath = lua::material_path(material);
+      if ((mpath.empty() ? 0 : lua::file_hash(mpath)) != id.material_hash)
+        return refuse("the material file '" + mpath + "' changed since the checkpoint was written");
+    } catch (const std::exception& e) {
+      return refuse(e.what());
+    }
+  }
   if (protocol.empty()) {
     std::cerr << "demlab run: no protocol given\n\n" << opts << "\n";
     return 2;
@@ -147,16 +223,48 @@ int cmd_run(int argc, char** argv) {
   ctx.material = material;
   ctx.vtk_dir = vtk;
   ctx.protocol_path = protocol;
-  for (const std::string& s : sets) {
-    const size_t eq = s.find('=');
-    if (eq == std::string::npos || eq == 0) {
-      std::cerr << "demlab run: --set " << s << ": expected name=value\n";
-      return 2;
-    }
-    ctx.sets[s.substr(0, eq)] = s.substr(eq + 1);
-  }
+  ctx.sets = set_map;
   const std::string stem = std::filesystem::path(protocol).stem().string();
   if (out.empty()) out = stem + ".h5";
+  // Checkpointing (lua/checkpoint.hpp): on with --checkpoint-every or --checkpoint, and on a restart.
+  if (ck || !checkpoint_every.empty() || !checkpoint_file.empty()) {
+    int64_t every_steps = 0;
+    double every_seconds = 0.0;
+    try {
+      if (!checkpoint_every.empty()) lua::parse_checkpoint_every(checkpoint_every, every_steps, every_seconds);
+    } catch (const std::exception& e) {
+      std::cerr << "demlab run: " << e.what() << "\n";
+      return 2;
+    }
+    if (checkpoint_file.empty()) checkpoint_file = out + ".ckpt";
+    lua::RunIdentity id;
+    id.program_version = kVersion;
+    id.git_revision = kGitRevision;
+    id.protocol = protocol;
+    id.protocol_hash = lua::file_hash(protocol);
+    id.library_hash = lua::library_hash(lua::library_dir());
+    id.material = material;
+    try {
+      const std::string mpath = lua::material_path(material);
+      id.material_hash = mpath.empty() ? 0 : lua::file_hash(mpath);
+    } catch (const std::exception&) {
+      id.material_hash = 0;  // demlab.material reports it when the protocol asks
+    }
+    id.sets = set_map;
+    id.seed = seed;
+    id.sandboxed = !unsafe_lua;
+    id.vtk_dir = vtk;
+    id.out = out;
+    id.checkpoint_every = checkpoint_every;
+    id.checkpoint_path = checkpoint_file;
+    if (ck) {
+      ck->set_identity(id);
+      ck->set_trigger(checkpoint_file, every_steps, every_seconds);
+    } else {
+      ck = std::make_shared<lua::Checkpointing>(checkpoint_file, every_steps, every_seconds, id);
+    }
+    ctx.checkpoint = ck;
+  }
   // What a sandboxed protocol may read: its own folder, the protocol library,
   // the materials, the folder of a --material file the user named, the output folders.
   {
@@ -202,29 +310,50 @@ int cmd_run(int argc, char** argv) {
   };
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  // A failure names the last checkpoint written, the state to go back to
+  // (e.g. after a divergence, with a smaller time step or another material).
+  auto with_checkpoint = [&ctx](const std::string& msg) {
+    const std::string last = ctx.last_checkpoint();
+    if (last.empty()) return msg;
+    return msg + " [last good checkpoint: " + last + " at step " + std::to_string(ctx.checkpoint->last_written_step()) +
+           "; continue with demlab run --restart " + last + "]";
+  };
+  std::string failure;
   try {
     lua::LuaState state(&ctx);
     state.run_file(protocol);
+    if (ck) ck->check_finished();
     rec.text["status"] = "complete";
   } catch (const lua::LuaError& e) {
     line.finish();
-    rec.text["error"] = e.what();
-    std::cerr << "demlab run: protocol failed: " << e.what() << "\n";
-    if (!e.traceback().empty()) std::cerr << e.traceback() << "\n";
+    failure = e.what();
+    rec.text["error"] = with_checkpoint(e.what());
+    if (!ck || !ck->replaying()) {
+      std::cerr << "demlab run: protocol failed: " << rec.text["error"] << "\n";
+      if (!e.traceback().empty()) std::cerr << e.traceback() << "\n";
+    }
     code = 1;
   } catch (const std::exception& e) {
     line.finish();
-    rec.text["error"] = e.what();
-    std::cerr << "demlab run: error: " << e.what() << "\n";
+    failure = e.what();
+    rec.text["error"] = with_checkpoint(e.what());
+    if (!ck || !ck->replaying()) std::cerr << "demlab run: error: " << rec.text["error"] << "\n";
     code = 1;
   }
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
+  // A restart that failed before it reached its checkpoint leaves the files as they were.
+  if (ck && ck->replaying()) {
+    std::cerr << "demlab run: cannot restart from checkpoint '" << restart << "': " << failure << "\n";
+    return 2;
+  }
   if (lua::interrupt_requested()) code = 128 + lua::interrupt_signal();  // as a shell reports it
   rec.text["sandbox"] = ctx.sandboxed ? "on" : "off (--unsafe-lua)";
   line.finish();
   // The clock is the one thing a pinned run (SOURCE_DATE_EPOCH) must not record.
-  if (!reproducible_time()) rec.number["meta.wall_time"] = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (!reproducible_time())
+    rec.number["meta.wall_time"] = std::chrono::duration<double>(Clock::now() - t0).count() +
+                                   (ck && !restart.empty() ? ck->elapsed_at_checkpoint() : 0.0);
   rec.number["meta.steps_total"] = static_cast<double>(ctx.steps);
   try {
     write_run_file(out, rec);
@@ -234,6 +363,10 @@ int cmd_run(int argc, char** argv) {
   }
   if (code) std::cerr << "demlab run: wrote " << out << " (marked incomplete)\n";
   else std::cerr << "demlab run: wrote " << out << "\n";
+  if (ck && ck->written() > 0)
+    std::cerr << "demlab run: " << ck->written() << " checkpoint(s) written; the last: " << ck->last_written() << " at step "
+              << ck->last_written_step() << ", " << ck->last_size() << " bytes (" << ck->last_raw_size() << " before deflate) in " << ck->last_seconds() << " s"
+              << (code ? "; continue with demlab run --restart " + ck->last_written() : std::string()) << "\n";
   return code;
 }
 

@@ -9,6 +9,7 @@
 #include "engine/laws/registry.hpp"
 #include "engine/specimen/generate.hpp"
 #include "lua/bind_common.hpp"
+#include "lua/checkpoint.hpp"
 #include "lua/guarded.hpp"
 #include "lua/lua_state.hpp"
 #include "lua/sandbox.hpp"
@@ -481,6 +482,10 @@ int open_module(lua_State* L) {
 
 }  // namespace
 
+std::string material_path(const std::string& spec) {
+  return spec.empty() || spec == "default" ? std::string() : resolve_material(spec);
+}
+
 void open_demlab(lua_State* L, RunContext* ctx) {
   lua_pushlightuserdata(L, ctx);
   lua_setfield(L, LUA_REGISTRYINDEX, kContextKey);
@@ -488,6 +493,7 @@ void open_demlab(lua_State* L, RunContext* ctx) {
   register_thermal(L);
   luaL_requiref(L, "demlab", open_module, 1);  // package.loaded.demlab and the global
   lua_pop(L, 1);
+  if (ctx->checkpoint) Checkpointing::install(L);  // journal every engine call
 }
 
 }  // namespace demlab::lua

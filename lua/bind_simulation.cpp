@@ -10,6 +10,7 @@
 #include "engine/sim/measure.hpp"
 #include "engine/specimen/generate.hpp"
 #include "lua/bind_common.hpp"
+#include "lua/checkpoint.hpp"
 #include "lua/sandbox.hpp"
 #include "lua/guarded.hpp"
 #include "lua/lua_util.hpp"
@@ -633,15 +634,26 @@ int step_(lua_State* L, Simulation<D>& s) {
   const int64_t n = lua_isnoneornil(L, 2) ? 1 : to_integer(L, 2, "step: n");
   if (n < 0) input_error("step: n = ", n, ", expected >= 0");
   // In chunks, so that SIGINT/SIGTERM also stops one long step call (the hook
-  // only sees Lua instructions); a step itself is never cut short.
+  // only sees Lua instructions); a step itself is never cut short. With
+  // checkpointing on, a chunk also ends where a checkpoint is due, and a
+  // restart resumes the call at the step its checkpoint was written.
   constexpr int64_t kChunk = 1000;
-  for (int64_t done = 0; done < n;) {
-    const int64_t k = std::min(kChunk, n - done);
+  RunContext& rc = context(L);
+  // only the engine call the protocol made itself (not one inside a callback) checkpoints
+  Checkpointing* ck = rc.checkpoint && rc.checkpoint->is_top_call(L) ? rc.checkpoint.get() : nullptr;
+  int64_t done = ck ? std::min(n, ck->take_resume(CallPosition::kStep)) : 0;
+  while (done < n) {
+    int64_t k = std::min(kChunk, n - done);
+    if (ck) k = std::max<int64_t>(1, std::min(k, ck->next_due_steps() - rc.steps));
     s.step(k);
     done += k;
-    context(L).steps += k;
-    if (interrupt_requested() && done < n)
-      input_error("interrupted (", interrupt_signal_name(), ") after ", done, " of ", n, " steps");
+    rc.steps += k;
+    if (interrupt_requested() && done < n) {
+      const bool saved = ck && ck->at_step_boundary(L, CallPosition{CallPosition::kStep, done}, true);
+      input_error("interrupted (", interrupt_signal_name(), ") after ", done, " of ", n, " steps",
+                  saved ? "; checkpoint written to " + ck->last_written() : std::string());
+    }
+    if (ck) ck->at_step_boundary(L, CallPosition{CallPosition::kStep, done}, false);
   }
   return 0;
 }
@@ -680,10 +692,19 @@ int run_until_(lua_State* L, Simulation<D>& s) {
   const bool has_pred = lua_isfunction(L, 3);
   if (!has_pred && !lua_isnil(L, 3)) input_error("run_until: predicate must be a function");
   if (!has_pred && !has_unb && !has_ke) input_error("run_until: give a predicate or a criterion (unbalanced, ke_ratio)");
-  int64_t taken = 0;
-  const char* reason = "max_steps";
   RunContext& rc = context(L);
+  Checkpointing* ck = rc.checkpoint && rc.checkpoint->is_top_call(L) ? rc.checkpoint.get() : nullptr;
+  // a restart resumes the call at the chunk its checkpoint was written after
+  int64_t taken = ck ? ck->take_resume(CallPosition::kRunUntil) : 0;
+  const char* reason = "max_steps";
   while (taken < max_steps) {
+    if (ck && taken > 0) {  // a step boundary between chunks, the criteria not met
+      const bool stop = interrupt_requested();
+      const bool saved = ck->at_step_boundary(L, CallPosition{CallPosition::kRunUntil, taken}, stop);
+      if (stop)
+        input_error("interrupted (", interrupt_signal_name(), ") after ", taken, " steps of run_until",
+                    saved ? "; checkpoint written to " + ck->last_written() : std::string());
+    }
     const int64_t n = std::min(every, max_steps - taken);
     s.step(n);
     taken += n;
@@ -896,6 +917,8 @@ DISPATCH(snapshot)
 
 int gc(lua_State* L) {
   auto* h = static_cast<SimHandle*>(luaL_checkudata(L, 1, kSimulationType));
+  RunContext& rc = context(L);
+  if (h->serial >= 0 && h->serial < static_cast<int>(rc.sims.size())) rc.sims[h->serial] = nullptr;
   h->~SimHandle();
   return 0;
 }
@@ -974,6 +997,9 @@ SimHandle& push_simulation(lua_State* L, int dim, double thickness) {
   h->dim = dim;
   h->s2 = std::move(s2);
   h->s3 = std::move(s3);
+  RunContext& rc = context(L);
+  h->serial = static_cast<int>(rc.sims.size());
+  rc.sims.push_back(h);
   luaL_setmetatable(L, kSimulationType);
   return *h;
 }

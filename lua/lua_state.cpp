@@ -8,6 +8,7 @@
 
 #include "engine/core/error.hpp"
 #include "lua/run_context.hpp"
+#include "lua/checkpoint.hpp"
 
 extern "C" {
 #include <lauxlib.h>
@@ -32,6 +33,8 @@ void RunContext::add_row(const std::vector<std::pair<std::string, double>>& row)
   for (const auto& [key, value] : row) record.series[key].back() = value;
   ++rows_;
 }
+
+std::string RunContext::last_checkpoint() const { return checkpoint ? checkpoint->last_written() : std::string(); }
 
 namespace {
 

@@ -53,6 +53,10 @@ class LuaState {
   RunContext* owned_ = nullptr;
 };
 
+// The material file --material names ("" for none or "default"); throws
+// InputError as demlab.material does when there is none.
+std::string material_path(const std::string& spec);
+
 // Opens the `demlab` module (require "demlab", also the global `demlab`).
 void open_demlab(lua_State* L, RunContext* ctx);
 

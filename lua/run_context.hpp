@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
@@ -14,6 +15,9 @@
 #include "engine/io/run_file.hpp"
 
 namespace demlab::lua {
+
+struct SimHandle;
+class Checkpointing;
 
 struct RunContext {
   RunRecord record;
@@ -38,6 +42,16 @@ struct RunContext {
   // back-filled with NaN, so all series keep one length.
   void add_row(const std::vector<std::pair<std::string, double>>& row);
   size_t rows() const { return rows_; }
+  void set_rows(size_t n) { rows_ = n; }  // a restart, with the record it restores
+
+  // Every simulation the protocol made, by creation order (nullptr once
+  // collected): what a checkpoint saves and a restart loads.
+  std::vector<SimHandle*> sims;
+  // Checkpoint and restart (lua/checkpoint.hpp); null when off.
+  std::shared_ptr<Checkpointing> checkpoint;
+  // The last checkpoint written in this run, "" if none (for messages such as
+  // a divergence: the state to go back to).
+  std::string last_checkpoint() const;
 
  private:
   size_t rows_ = 0;

@@ -91,7 +91,10 @@ int sandbox_searcher(lua_State* L) {
 }
 
 void hook(lua_State* L, lua_Debug*) {
-  if (interrupt_requested().load()) luaL_error(L, "interrupted (%s)", interrupt_signal_name());
+  static int grace = 0;
+  if (!interrupt_requested().load()) return;
+  if (interrupt_deferred().load() && ++grace < 300) return;
+  luaL_error(L, "interrupted (%s)", interrupt_signal_name());
 }
 
 }  // namespace
@@ -151,6 +154,11 @@ std::string checked_read_path(const RunContext& ctx, const std::string& path, co
 }
 
 std::atomic<bool>& interrupt_requested() {
+  static std::atomic<bool> flag{false};
+  return flag;
+}
+
+std::atomic<bool>& interrupt_deferred() {
   static std::atomic<bool> flag{false};
   return flag;
 }

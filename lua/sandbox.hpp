@@ -38,5 +38,9 @@ std::atomic<bool>& interrupt_requested();
 std::atomic<int>& interrupt_signal();   // the signal that set it (SIGINT or SIGTERM)
 const char* interrupt_signal_name();    // "SIGINT", "SIGTERM"
 void install_interrupt_hook(lua_State* L);
+// With checkpointing on, the hook lets the protocol run on (a few million
+// instructions at most) to its next engine call, which writes a checkpoint
+// and stops; a protocol that makes none is stopped without one.
+std::atomic<bool>& interrupt_deferred();
 
 }  // namespace demlab::lua

@@ -17,6 +17,7 @@ inline constexpr const char* kSimulationType = "demlab.Simulation";
 
 struct SimHandle {
   int dim = 2;
+  int serial = -1;  // creation order in the run (RunContext::sims)
   std::unique_ptr<Simulation<2>> s2;
   std::unique_ptr<Simulation<3>> s3;
 };

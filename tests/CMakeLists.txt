@@ -34,6 +34,7 @@ function(demlab_binary_test_folder name)
 endfunction()
 demlab_binary_test_folder(study)
 demlab_binary_test_folder(lab)
+demlab_binary_test_folder(checkpoint)  # kill -9 / SIGTERM and --restart
 demlab_test_folder(lua lua demlab_lua)
 add_subdirectory(lua)  # protocol runs through the demlab binary
 add_subdirectory(regress)  # demlab regress end to end

@@ -22,6 +22,9 @@
 
 namespace demlab {
 
+class ByteWriter;
+class ByteReader;
+
 struct Material {
   std::string name;
   double density;  // particle density [kg/m³]
@@ -150,6 +153,14 @@ class Simulation {
   void sort_particles();
   void set_sort_interval(int rebuilds);
   int index_of(int64_t id) const;  // -1 if no such particle (removed)
+
+  // Checkpoint and restart (engine/io/checkpoint.cpp): everything that
+  // decides later steps, bit for bit; a simulation loaded from a saved one
+  // steps exactly as the saved one would have. load_state replaces the whole
+  // state (materials and laws included); save_state refuses a simulation
+  // with the thermal module on (not stored yet).
+  void save_state(ByteWriter& w) const;
+  void load_state(ByteReader& r);
 
  private:
   struct LawSlot {
