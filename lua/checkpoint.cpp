@@ -424,36 +424,48 @@ void Checkpointing::write(lua_State* L, const CallPosition& pos, uint32_t name, 
   w.put<double>(elapsed_saved_ + std::chrono::duration<double>(t0 - start_).count());
   w.vec(journal_);
   save_record(w, rc.record);
-  std::vector<const SimHandle*> live;
-  for (const SimHandle* h : rc.sims)
-    if (h) live.push_back(h);
-  w.put<uint64_t>(live.size());
-  for (const SimHandle* h : live) {
-    w.put<int32_t>(h->serial), w.put<int32_t>(h->dim);
-    const size_t sec = w.begin(0x4d495353u);
-    if (h->dim == 2) h->s2->save_state(w);
-    else h->s3->save_state(w);
-    w.end(sec);
-  }
-  ByteWriter f;  // the file: header, raw size, deflated payload, checksum
+  // The file: header, the part above deflated (the journal shrinks about
+  // tenfold), the simulations raw (their doubles hardly compress, and
+  // deflating them took most of a checkpoint's time), a checksum of it all.
+  const auto t1 = std::chrono::steady_clock::now();
+  const std::vector<uint8_t> packed = deflate_bytes(w.buffer().data(), w.size());
+  const auto t2 = std::chrono::steady_clock::now();
+  ByteWriter f;
   f.bytes(kMagic, sizeof kMagic);
   f.put(kFormat);
   f.put<uint64_t>(w.size());
-  const std::vector<uint8_t> packed = deflate_bytes(w.buffer().data(), w.size());
+  f.put<uint64_t>(packed.size());
   f.bytes(packed.data(), packed.size());
+  std::vector<const SimHandle*> live;
+  for (const SimHandle* h : rc.sims)
+    if (h) live.push_back(h);
+  f.put<uint64_t>(live.size());
+  for (const SimHandle* h : live) {
+    f.put<int32_t>(h->serial), f.put<int32_t>(h->dim);
+    const size_t sec = f.begin(0x4d495353u);
+    if (h->dim == 2) h->s2->save_state(f);
+    else h->s3->save_state(f);
+    f.end(sec);
+  }
   f.put(fnv1a(f.buffer().data(), f.size()));
+  const auto t3 = std::chrono::steady_clock::now();
   write_file_atomic(path_, f.buffer());
   last_written_ = path_;
   last_step_ = rc.steps;
   last_size_ = f.size();
-  last_raw_size_ = w.size();
+  last_raw_size_ = f.size() - packed.size() + w.size();
   last_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ++written_;
   last_time_ = std::chrono::steady_clock::now();
   if (every_steps_ > 0) next_due_ = (rc.steps / every_steps_ + 1) * every_steps_;
   if (std::getenv("DEMLAB_CHECKPOINT_VERBOSE"))
-    std::fprintf(stderr, "demlab run: checkpoint %s at step %lld: %zu bytes in %.3f s\n", path_.c_str(),
-                 static_cast<long long>(rc.steps), last_size_, last_seconds_);
+    std::fprintf(stderr,
+                 "demlab run: checkpoint %s at step %lld: %zu bytes (%zu before deflate, journal %zu) in %.3f s "
+                 "(journal and record %.3f, deflate %.3f, simulations %.3f, write+fsync+rename %.3f)\n",
+                 path_.c_str(), static_cast<long long>(rc.steps), last_size_, last_raw_size_, journal_.size(),
+                 last_seconds_, std::chrono::duration<double>(t1 - t0).count(),
+                 std::chrono::duration<double>(t2 - t1).count(), std::chrono::duration<double>(t3 - t2).count(),
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t3).count());
 }
 
 Checkpointing Checkpointing::read(const std::string& file) {
@@ -472,7 +484,8 @@ Checkpointing Checkpointing::read(const std::string& file) {
   if (format != kFormat)
     head.fail(cat("checkpoint format ", format, ", this demlab reads format ", kFormat));
   const uint64_t raw = head.get<uint64_t>();
-  const std::vector<uint8_t> payload = inflate_bytes(head.pos(), head.remaining(), raw, what);
+  const uint64_t packed = head.get<uint64_t>();
+  const std::vector<uint8_t> payload = inflate_bytes(head.take(packed), packed, raw, what);
   ByteReader r(payload.data(), payload.size(), what);
   Checkpointing c;
   c.file_ = file;
@@ -490,16 +503,17 @@ Checkpointing Checkpointing::read(const std::string& file) {
   c.journal_ = r.vec<uint8_t>();
   c.entries_ = c.switch_at_;
   c.record_saved_ = load_record(r);
-  for (uint64_t k = 0, n = r.get<uint64_t>(); k < n; ++k) {
-    const int serial = r.get<int32_t>();
-    const int dim = r.get<int32_t>();
-    const uint8_t* end = r.begin(0x4d495353u, "simulation");
-    const size_t len = static_cast<size_t>(end - r.pos());
-    const uint8_t* p = r.take(len);
+  if (r.remaining() != 0) r.fail("unexpected bytes after the run record");
+  for (uint64_t k = 0, n = head.get<uint64_t>(); k < n; ++k) {
+    const int serial = head.get<int32_t>();
+    const int dim = head.get<int32_t>();
+    const uint8_t* end = head.begin(0x4d495353u, "simulation");
+    const size_t len = static_cast<size_t>(end - head.pos());
+    const uint8_t* p = head.take(len);
     c.sims_saved_.emplace_back(serial, std::vector<uint8_t>(p, p + len));
     c.sims_dim_.push_back(dim);
   }
-  if (r.remaining() != 0) r.fail("unexpected bytes after the last section");
+  if (head.remaining() != 0) head.fail("unexpected bytes after the last section");
   c.restart_pending_ = true;
   return c;
 }
@@ -529,6 +543,10 @@ void Checkpointing::restore(lua_State* L) {
   rc.set_rows(rows_saved_);
   rc.steps = steps_saved_;
   rc.vtk_count = vtk_saved_;
+  // --vtk: the snapshots taken before the checkpoint again, so that the .vtu
+  // files and the .pvd index are those of the uninterrupted run
+  if (rc.vtk_writer)
+    for (const Snapshot& s : rc.record.snapshots) rc.vtk_writer(s);
   restart_pending_ = false;
   resume_ = switch_pos_;
   resume_set_ = true;

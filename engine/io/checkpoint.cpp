@@ -111,6 +111,10 @@ void Simulation<D>::save_state(ByteWriter& w) const {
   if (thermal_)
     input_error("checkpoint: the thermal module (sim:enable_thermal) is on; its state is not stored in a "
                 "checkpoint yet, so this run cannot be checkpointed");
+  size_t contacts = 0;
+  for (const LawSlot& s : laws_)
+    contacts += s.contacts.history.size() + s.wall_contacts.history.size() + 2 * (s.contacts.size() + s.wall_contacts.size());
+  w.reserve_more(static_cast<size_t>(p_.size()) * (16 * D * sizeof(double) + 64) + contacts * sizeof(double) + 4096);
   const size_t sec = w.begin(tag("SIMS"));
   w.put<int32_t>(D);
   w.put(thickness_);

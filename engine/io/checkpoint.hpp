@@ -75,6 +75,7 @@ class ByteWriter {
     const uint64_t n = buf_.size() - start;
     std::memcpy(buf_.data() + start - sizeof(uint64_t), &n, sizeof n);
   }
+  void reserve_more(size_t n) { buf_.reserve(buf_.size() + n); }
   std::vector<uint8_t>& buffer() { return buf_; }
   size_t size() const { return buf_.size(); }
 

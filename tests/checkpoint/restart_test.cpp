@@ -180,13 +180,14 @@ TEST(Restart, SigtermWritesAFinalCheckpointThatRestartsToTheSameRunFile) {
 }
 
 // A protocol of its own: its own stepping loop, select with a function,
-// run_until with a predicate, rows, snapshots, two simulations.
+// run_until with a predicate, rows, snapshots (also as VTK), two simulations.
 TEST(Restart, OwnSteppingLoopRestartsToTheSameRunFile) {
   const fs::path d = work_dir("own");
-  ASSERT_EQ(run({kCustom, "--out", (d / "ref.h5").string()}, d / "ref.log"), 0) << slurp(d / "ref.log");
+  ASSERT_EQ(run({kCustom, "--out", (d / "ref.h5").string(), "--vtk", (d / "vtk_ref").string()}, d / "ref.log"), 0)
+      << slurp(d / "ref.log");
   const fs::path ck = d / "run.ckpt";
   const pid_t pid = spawn({kCustom, "--out", (d / "killed.h5").string(), "--checkpoint-every", "1500", "--checkpoint",
-                           ck.string()},
+                           ck.string(), "--vtk", (d / "vtk").string()},
                           d / "killed.log");
   wait_until_exists(ck, pid);
   std::this_thread::sleep_for(100ms);
@@ -197,6 +198,13 @@ TEST(Restart, OwnSteppingLoopRestartsToTheSameRunFile) {
   EXPECT_TRUE(same_bytes(d / "ref.h5", out));
   const RunRecord rec = read_run_file(out.string());
   EXPECT_GE(rec.snapshots.size(), 2u);
+  // the VTK folder of the restart (the killed run's, from the checkpoint) is the uninterrupted run's
+  size_t files = 0;
+  for (const auto& e : fs::directory_iterator(d / "vtk_ref")) {
+    ++files;
+    EXPECT_TRUE(same_bytes(e.path(), d / "vtk" / e.path().filename())) << e.path().filename();
+  }
+  EXPECT_EQ(files, rec.snapshots.size() + 1) << "a .vtu per snapshot and the .pvd";
 }
 
 class Refused : public ::testing::Test {
