@@ -32,6 +32,7 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(ZLIB REQUIRED)  # checkpoint files (deflate); libhdf5-dev depends on it anyway
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4)
@@ -49,7 +50,7 @@ configure_file(engine/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/engine/c
 file(GLOB_RECURSE ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp materials/*.cpp)
 add_library(demlab_engine STATIC ${ENGINE_SOURCES})
 target_include_directories(demlab_engine PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(demlab_engine PUBLIC Eigen3::Eigen ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_link_libraries(demlab_engine PUBLIC Eigen3::Eigen ${HDF5_C_LIBRARIES} ZLIB::ZLIB nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_include_directories(demlab_engine PUBLIC ${HDF5_C_INCLUDE_DIRS})
 # The step loop's parallel passes use a std::thread pool (engine/core/thread_pool),
 # not OpenMP: ThreadSanitizer understands std::thread, and libgomp is not instrumented.

@@ -23,6 +23,9 @@
 
 namespace demlab {
 
+class ByteWriter;
+class ByteReader;
+
 struct Material {
   std::string name;
   double density;  // particle density [kg/m³]
@@ -159,6 +162,14 @@ class Simulation {
   // order.
   void set_threads(int threads);
   int threads() const { return threads_; }
+
+  // Checkpoint and restart (engine/io/checkpoint.cpp): everything that
+  // decides later steps, bit for bit; a simulation loaded from a saved one
+  // steps exactly as the saved one would have. load_state replaces the whole
+  // state (materials and laws included); save_state refuses a simulation
+  // with the thermal module on (not stored yet).
+  void save_state(ByteWriter& w) const;
+  void load_state(ByteReader& r);
 
  private:
   struct LawSlot {
