@@ -260,6 +260,16 @@ RunIdentity get_identity(ByteReader& r) {
 // guarded<> entry of every journaled function: the checkpointing object does the work.
 int journal_entry(lua_State* L) { return context(L).checkpoint->journaled_call(L); }
 
+// Replaces the function t[field] by its journaled wrapper, known as `name`.
+void wrap_field(lua_State* L, int t, const char* field, const std::string& name) {
+  const uint32_t h = name_hash(name);
+  names()[h] = name;
+  lua_getfield(L, t, field);
+  lua_pushinteger(L, h);
+  lua_pushcclosure(L, guarded<journal_entry>, 2);  // upvalues: the original function, the name hash
+  lua_setfield(L, t, field);
+}
+
 }  // namespace
 
 Checkpointing::Checkpointing() : strings_(std::make_shared<Strings>()) {}
@@ -287,39 +297,17 @@ void Checkpointing::install(lua_State* L) {
       lua_pop(L, 1);
     }
     std::sort(keys.begin(), keys.end());
-    for (const std::string& k : keys) {
-      const std::string name = prefix + k;
-      const uint32_t h = name_hash(name);
-      names()[h] = name;
-      lua_getfield(L, t, k.c_str());
-      lua_pushinteger(L, h);
-      lua_pushcclosure(L, guarded<journal_entry>, 2);  // upvalues: the original function, the name hash
-      lua_setfield(L, t, k.c_str());
-    }
+    for (const std::string& k : keys) wrap_field(L, t, k.c_str(), prefix + k);
   };
   luaL_getmetatable(L, kSimulationType);
   const int mt = lua_gettop(L);
   lua_getfield(L, mt, "__index");
   wrap_table(lua_gettop(L), "sim:");
   lua_pop(L, 1);
-  {  // tostring(sim) reads the particle count
-    const uint32_t h = name_hash("tostring(sim)");
-    names()[h] = "tostring(sim)";
-    lua_getfield(L, mt, "__tostring");
-    lua_pushinteger(L, h);
-    lua_pushcclosure(L, guarded<journal_entry>, 2);
-    lua_setfield(L, mt, "__tostring");
-  }
+  wrap_field(L, mt, "__tostring", "tostring(sim)");  // reads the particle count
   lua_pop(L, 1);
-  // demlab.steps_taken reads the step counter
   lua_getglobal(L, "demlab");
-  const int mod = lua_gettop(L);
-  const uint32_t h = name_hash("demlab.steps_taken");
-  names()[h] = "demlab.steps_taken";
-  lua_getfield(L, mod, "steps_taken");
-  lua_pushinteger(L, h);
-  lua_pushcclosure(L, guarded<journal_entry>, 2);
-  lua_setfield(L, mod, "steps_taken");
+  wrap_field(L, lua_gettop(L), "steps_taken", "demlab.steps_taken");  // reads the step counter
   lua_pop(L, 1);
 }
 

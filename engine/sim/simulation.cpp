@@ -343,6 +343,19 @@ void Simulation<D>::parallel_blocks(int blocks, F&& fn) {
 }
 
 template <int D>
+template <class F>
+void Simulation<D>::particle_pass(F&& body) {
+  const int n = p_.size();
+  const int nb = blocks_of(n, kParticleBlock);
+  block_sums_.assign(nb, BlockSums{});
+  parallel_blocks(nb, [&](int blk) {
+    BlockSums& sum = block_sums_[blk];
+    const int end = std::min(n, (blk + 1) * kParticleBlock);
+    for (int i = blk * kParticleBlock; i < end; ++i) body(i, sum);
+  });
+}
+
+template <int D>
 void Simulation<D>::set_threads(int threads) {
   if (threads < 1) input_error("threads = ", threads, ", expected >= 1");
   if (threads == threads_ && (threads == 1) == !pool_) return;
@@ -377,23 +390,19 @@ void Simulation<D>::build_gather_index() {
 
 template <int D>
 void Simulation<D>::gather_forces() {
-  const int n = p_.size();
   const Vec* sf = slot_f_.data();
   const Ang* st = slot_t_.data();
-  parallel_blocks(blocks_of(n, kParticleBlock), [&](int blk) {
-    const int end = std::min(n, (blk + 1) * kParticleBlock);
-    for (int i = blk * kParticleBlock; i < end; ++i) {
-      Vec f = Vec::Zero();
-      Ang t = T::ang_zero();
-      for (int e = gather_start_[i]; e < gather_start_[i + 1]; ++e) {
-        const int entry = gather_entry_[e];
-        // −1·F is exact, and a + (−b) is a − b: the scatter's own arithmetic.
-        f += (1.0 - 2.0 * (entry & 1)) * sf[entry >> 1];
-        t += st[entry];
-      }
-      p_.f[i] = f;
-      p_.t[i] = t;
+  particle_pass([&](int i, BlockSums&) {
+    Vec f = Vec::Zero();
+    Ang t = T::ang_zero();
+    for (int e = gather_start_[i]; e < gather_start_[i + 1]; ++e) {
+      const int entry = gather_entry_[e];
+      // −1·F is exact, and a + (−b) is a − b: the scatter's own arithmetic.
+      f += (1.0 - 2.0 * (entry & 1)) * sf[entry >> 1];
+      t += st[entry];
     }
+    p_.f[i] = f;
+    p_.t[i] = t;
   });
 }
 
@@ -478,18 +487,11 @@ void Simulation<D>::compute_forces(LawTally& tally) {
 template <int D>
 double Simulation<D>::add_gravity() {
   // §4: the unbalanced force certifies equilibrium and quasi-static loading.
-  const int n = p_.size();
-  const int nb = blocks_of(n, kParticleBlock);
-  block_sums_.assign(nb, BlockSums{});
-  parallel_blocks(nb, [&](int blk) {
-    BlockSums& sum = block_sums_[blk];
-    const int end = std::min(n, (blk + 1) * kParticleBlock);
-    for (int i = blk * kParticleBlock; i < end; ++i) {
-      if (p_.is_fixed(i)) continue;
-      p_.f[i] += p_.m[i] * gravity_;
-      sum.resultant += p_.f[i].norm();
-      ++sum.n_free;
-    }
+  particle_pass([&](int i, BlockSums& sum) {
+    if (p_.is_fixed(i)) return;
+    p_.f[i] += p_.m[i] * gravity_;
+    sum.resultant += p_.f[i].norm();
+    ++sum.n_free;
   });
   double resultant = 0.0;
   int n_free = 0;
@@ -502,65 +504,58 @@ double Simulation<D>::add_gravity() {
 
 template <int D>
 void Simulation<D>::integrate(const LawTally& tally) {
-  const int n = p_.size();
   const double dt = dt_;
   const GlobalDamping dmp = damping_;
-  const int nb = blocks_of(n, kParticleBlock);
-  block_sums_.assign(nb, BlockSums{});
-  parallel_blocks(nb, [&](int blk) {
-    BlockSums& sum = block_sums_[blk];
-    const int end = std::min(n, (blk + 1) * kParticleBlock);
-    for (int i = blk * kParticleBlock; i < end; ++i) {
-      Vec& v = p_.v[i];
-      Ang& w = p_.w[i];
-      if (p_.is_fixed(i)) {
-        sum.clamp -= p_.f[i].dot(v) * dt;  // the constraint cancels the contact force
-        sum.ke_t += 0.5 * p_.m[i] * v.squaredNorm();
-        sum.ke_r += 0.5 * p_.inertia[i] * T::ang_norm2(w);
-      } else {
-        // eq. 3, 5–8: central differences; velocities live at half steps.
-        Vec fd = Vec::Zero();
-        if (dmp.kind == GlobalDamping::kViscous) {
-          fd = -dmp.alpha_t * p_.m[i] * v;
-        } else if (dmp.kind == GlobalDamping::kLocal) {
-          for (int c = 0; c < D; ++c) fd[c] = -dmp.alpha_t * std::abs(p_.f[i][c]) * sign(v[c]);
-        }
-        const Vec v_new = v + dt * p_.inv_m[i] * (p_.f[i] + fd);
-        const Vec v_mid = 0.5 * (v + v_new);
-        sum.damp -= fd.dot(v_mid) * dt;
-        sum.ke_t += 0.5 * p_.m[i] * v_mid.squaredNorm();
-        sum.grav += p_.m[i] * gravity_.dot(v_new) * dt;
-        v = v_new;
+  particle_pass([&](int i, BlockSums& sum) {
+    Vec& v = p_.v[i];
+    Ang& w = p_.w[i];
+    if (p_.is_fixed(i)) {
+      sum.clamp -= p_.f[i].dot(v) * dt;  // the constraint cancels the contact force
+      sum.ke_t += 0.5 * p_.m[i] * v.squaredNorm();
+      sum.ke_r += 0.5 * p_.inertia[i] * T::ang_norm2(w);
+    } else {
+      // eq. 3, 5–8: central differences; velocities live at half steps.
+      Vec fd = Vec::Zero();
+      if (dmp.kind == GlobalDamping::kViscous) {
+        fd = -dmp.alpha_t * p_.m[i] * v;
+      } else if (dmp.kind == GlobalDamping::kLocal) {
+        for (int c = 0; c < D; ++c) fd[c] = -dmp.alpha_t * std::abs(p_.f[i][c]) * sign(v[c]);
       }
-      if (!(p_.flags[i] & kNoRotate)) {
-        // eq. 4, 9–11 (2D: eq. 12; 3D: eq. 14–17).
-        Ang td = T::ang_zero();
-        if (dmp.kind == GlobalDamping::kViscous) {
-          td = -dmp.alpha_r * p_.inertia[i] * w;
-        } else if (dmp.kind == GlobalDamping::kLocal) {
-          if constexpr (D == 2) {
-            td = -dmp.alpha_r * std::abs(p_.t[i]) * sign(w);
-          } else {
-            for (int c = 0; c < 3; ++c) td[c] = -dmp.alpha_r * std::abs(p_.t[i][c]) * sign(w[c]);
-          }
-        }
-        if (!p_.is_fixed(i)) {
-          const Ang w_new = w + dt * p_.inv_inertia[i] * (p_.t[i] + td);
-          const Ang w_mid = 0.5 * (w + w_new);
-          sum.damp -= T::ang_dot(td, w_mid) * dt;
-          sum.ke_r += 0.5 * p_.inertia[i] * T::ang_norm2(w_mid);
-          w = w_new;
-        }
-        T::advance(p_.q[i], w, dt);
-      }
-      p_.x[i] += dt * v;
-      const double d2 = (p_.x[i] - x_at_build_[i]).squaredNorm();
-      if (!(d2 <= sum.max_d2)) {
-        if (!std::isfinite(d2)) {
-          if (sum.bad < 0) sum.bad = i;
+      const Vec v_new = v + dt * p_.inv_m[i] * (p_.f[i] + fd);
+      const Vec v_mid = 0.5 * (v + v_new);
+      sum.damp -= fd.dot(v_mid) * dt;
+      sum.ke_t += 0.5 * p_.m[i] * v_mid.squaredNorm();
+      sum.grav += p_.m[i] * gravity_.dot(v_new) * dt;
+      v = v_new;
+    }
+    if (!(p_.flags[i] & kNoRotate)) {
+      // eq. 4, 9–11 (2D: eq. 12; 3D: eq. 14–17).
+      Ang td = T::ang_zero();
+      if (dmp.kind == GlobalDamping::kViscous) {
+        td = -dmp.alpha_r * p_.inertia[i] * w;
+      } else if (dmp.kind == GlobalDamping::kLocal) {
+        if constexpr (D == 2) {
+          td = -dmp.alpha_r * std::abs(p_.t[i]) * sign(w);
         } else {
-          sum.max_d2 = d2;
+          for (int c = 0; c < 3; ++c) td[c] = -dmp.alpha_r * std::abs(p_.t[i][c]) * sign(w[c]);
         }
+      }
+      if (!p_.is_fixed(i)) {
+        const Ang w_new = w + dt * p_.inv_inertia[i] * (p_.t[i] + td);
+        const Ang w_mid = 0.5 * (w + w_new);
+        sum.damp -= T::ang_dot(td, w_mid) * dt;
+        sum.ke_r += 0.5 * p_.inertia[i] * T::ang_norm2(w_mid);
+        w = w_new;
+      }
+      T::advance(p_.q[i], w, dt);
+    }
+    p_.x[i] += dt * v;
+    const double d2 = (p_.x[i] - x_at_build_[i]).squaredNorm();
+    if (!(d2 <= sum.max_d2)) {
+      if (!std::isfinite(d2)) {
+        if (sum.bad < 0) sum.bad = i;
+      } else {
+        sum.max_d2 = d2;
       }
     }
   });

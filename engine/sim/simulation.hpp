@@ -190,6 +190,10 @@ class Simulation {
   void integrate(const LawTally& tally);
   template <class F>
   void parallel_blocks(int blocks, F&& fn);
+  // body(i, sums) for every particle, in fixed blocks of particles run in
+  // parallel; sums is the block's entry of block_sums_ (zeroed first).
+  template <class F>
+  void particle_pass(F&& body);
   int pair_law(int i, int j) const;
   int add_law(const std::string& name, const LawParams& params);
   double critical_time_step_unchecked() const;
