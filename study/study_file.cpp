@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 
 #include "engine/core/error.hpp"
@@ -14,10 +15,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Owns a Lua state with only the harmless libraries.
+// A study file is a declaration, so running it gets a budget: a runaway loop
+// or a huge string ends in an error naming the file instead of a hung sweep
+// or an exhausted machine. Generous for any table a study declares (the
+// shipped ones take a few thousand instructions and a few hundred KB).
+constexpr int kHookEvery = 100000;                   // instructions between hook calls
+constexpr long kInstructionLimit = 100000000;        // about a second
+constexpr std::size_t kMemoryLimit = 256u << 20;     // bytes while the chunk runs
+
+// Owns a Lua state with only the harmless libraries, its allocation capped
+// while the chunk runs (limit_memory) and its instructions counted.
 class BareLua {
  public:
-  BareLua() : L_(luaL_newstate()) {
+  BareLua() {
+    L_ = lua_newstate(&BareLua::alloc, this);  // in the body: alloc reads the members below
     if (!L_) simulation_error("cannot create a Lua state (out of memory)");
     const luaL_Reg libs[] = {{"_G", luaopen_base}, {LUA_STRLIBNAME, luaopen_string},
                              {LUA_TABLIBNAME, luaopen_table}, {LUA_MATHLIBNAME, luaopen_math}};
@@ -33,11 +44,59 @@ class BareLua {
   ~BareLua() { lua_close(L_); }
   lua_State* get() { return L_; }
 
+  // Runs the chunk on the stack top under the budget; false and the message on the stack on failure.
+  bool pcall_limited() {
+    limited_ = true;
+    instructions_ = 0;
+    lua_sethook(L_, &BareLua::count_hook, LUA_MASKCOUNT, kHookEvery);
+    const bool ok = lua_pcall(L_, 0, 1, 0) == LUA_OK;
+    lua_sethook(L_, nullptr, 0, 0);
+    // The fields are then read outside any protected call, where a Lua
+    // memory error would abort: the limit is for the chunk only.
+    limited_ = false;
+    return ok;
+  }
+
  private:
-  lua_State* L_;
+  static void* alloc(void* ud, void* ptr, std::size_t osize, std::size_t nsize) {
+    auto* self = static_cast<BareLua*>(ud);
+    const std::size_t old = ptr ? osize : 0;
+    if (nsize == 0) {
+      std::free(ptr);
+      self->used_ -= old;
+      return nullptr;
+    }
+    if (self->limited_ && nsize > old && self->used_ - old + nsize > kMemoryLimit) return nullptr;  // Lua raises "not enough memory"
+    void* p = std::realloc(ptr, nsize);
+    if (p) self->used_ = self->used_ - old + nsize;
+    return p;
+  }
+  static void count_hook(lua_State* L, lua_Debug*) {
+    void* ud = nullptr;
+    lua_getallocf(L, &ud);
+    auto* self = static_cast<BareLua*>(ud);
+    self->instructions_ += kHookEvery;
+    if (self->instructions_ > kInstructionLimit)
+      luaL_error(L, "stopped after %d million instructions (a study file declares a table; is there a runaway loop?)",
+                 static_cast<int>(kInstructionLimit / 1000000));
+  }
+
+  bool limited_ = false;
+  std::size_t used_ = 0;
+  long instructions_ = 0;
+  lua_State* L_ = nullptr;
 };
 
 std::string type_of(lua_State* L, int idx) { return luaL_typename(L, idx); }
+
+// fs::exists that reports a path the system cannot check (a name too long,
+// a folder without permission) as an InputError instead of throwing filesystem_error.
+bool exists_checked(const std::string& p, const std::string& where, const std::string& what) {
+  std::error_code ec;
+  const bool yes = fs::exists(p, ec);
+  if (ec) input_error(where, ": ", what, " '", p, "' cannot be checked: ", ec.message());
+  return yes;
+}
 
 std::string resolve(const fs::path& base, const std::string& p) {
   const fs::path path(p);
@@ -76,10 +135,12 @@ Factor factor_at(lua_State* L, int idx, const std::string& name, const std::stri
   idx = lua_absindex(L, idx);
   Factor f;
   f.name = name;
-  lua_geti(L, idx, 1);
+  // Raw reads throughout: a metamethod (__index) would run Lua code outside
+  // the protected call, where an error in it aborts the process.
+  lua_rawgeti(L, idx, 1);
   f.lo = number_at(L, -1, where + "[1]");
   lua_pop(L, 1);
-  lua_geti(L, idx, 2);
+  lua_rawgeti(L, idx, 2);
   f.hi = number_at(L, -1, where + "[2]");
   lua_pop(L, 1);
   lua_pushnil(L);
@@ -99,12 +160,15 @@ Factor factor_at(lua_State* L, int idx, const std::string& name, const std::stri
 }  // namespace
 
 Study read_study_file(const std::string& path) {
-  if (!fs::exists(path)) input_error("study file '", path, "': no such file");
+  const std::string where = "study file '" + path + "'";
+  if (!exists_checked(path, where, "the study file")) input_error(where, ": no such file");
   BareLua lua;
   lua_State* L = lua.get();
-  if (luaL_loadfilex(L, path.c_str(), "t") != LUA_OK || lua_pcall(L, 0, 1, 0) != LUA_OK)
-    input_error("study file: ", lua_tostring(L, -1));
-  const std::string where = "study file '" + path + "'";
+  if (luaL_loadfilex(L, path.c_str(), "t") != LUA_OK || !lua.pcall_limited()) {
+    // error() may raise any value, or a string without the position (level 0).
+    const char* msg = lua_tostring(L, -1);
+    input_error(where, ": ", msg ? msg : std::string("error object is a ") + type_of(L, -1));
+  }
   if (!lua_istable(L, -1)) input_error(where, ": must return a table, got a ", type_of(L, -1));
   const int t = lua_gettop(L);
   const fs::path base = fs::path(path).parent_path();
@@ -185,8 +249,9 @@ Study read_study_file(const std::string& path) {
   if (!has_seed) input_error(where, ": field 'seed' is missing (every study states its seed)");
   if (!has_specimen_seed) s.specimen_seed = s.seed;
   for (const auto& p : s.protocols)
-    if (!fs::exists(p.path)) input_error(where, ": protocol '", p.label, "' file '", p.path, "' does not exist");
-  if (!s.material.empty() && !fs::exists(s.material))
+    if (!exists_checked(p.path, where, "protocol '" + p.label + "' file"))
+      input_error(where, ": protocol '", p.label, "' file '", p.path, "' does not exist");
+  if (!s.material.empty() && !exists_checked(s.material, where, "material file"))
     input_error(where, ": material file '", s.material, "' does not exist");
   std::sort(s.protocols.begin(), s.protocols.end(), [](auto& a, auto& b) { return a.label < b.label; });
   std::sort(s.factors.begin(), s.factors.end(), [](auto& a, auto& b) { return a.name < b.name; });

@@ -152,11 +152,20 @@ TEST(MalformedInput, StudyFiles) {
       {"{0.1, 1.0}", "{'a', 'b'}"},         {"kt_knc", "kt_kcn"},                {"'p.lua'", "'missing.lua'"},
       {"'p.lua'", "42"},                    {"seed = 1", "seed = -1"},           {"seed = 1", "seed = 'x'"},
       {"seed = 1", "seed = 1, colour = 'red'"}, {"return {", "return 42 --"},     {"return {", "error('boom') return {"},
-      {"return {", "os.execute('true') return {"}, {"return {", "while true do end return {"}};
+      {"return {", "os.execute('true') return {"}, {"return {", "while true do end return {"},
+      // error values that are no string, or a string without the position
+      {"return {", "error({}) return {"}, {"return {", "error(nil) return {"}, {"return {", "error('boom', 0) return {"},
+      // memory: refused by the budget, not by the machine
+      {"return {", "local s = string.rep('x', 1 << 30) return {"},
+      {"return {", "local t = {} for i = 1, 1e9 do t[i] = i end return {"},
+      // a metamethod that would run (and fail) outside the protected call
+      {"{0.1, 1.0}", "setmetatable({}, {__index = function() error('x') end})"},
+      {"{0.1, 1.0}", "setmetatable({}, {__index = function() while true do end end})"},
+      // a path the system cannot check (a name longer than NAME_MAX)
+      {"'p.lua'", "string.rep('p', 300)"}};
   for (const auto& [from, to] : swaps) {
     std::string t = good;
     t.replace(t.find(from), from.size(), to);
-    if (to.find("while true") != std::string::npos) continue;  // a runaway study file: not bounded here
     check("'" + from + "' -> '" + to + "'", t);
   }
   std::mt19937_64 rng(11);
