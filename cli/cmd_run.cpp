@@ -220,7 +220,23 @@ int cmd_run(int argc, char** argv) {
   }
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
+  if (code == 0 && !ctx.divergence.empty()) {
+    // The protocol caught the divergence (pcall) and went on: its numbers after it are not a result.
+    line.finish();
+    rec.text["status"] = "incomplete";
+    rec.text["error"] = "the simulation diverged and the protocol went on: " + ctx.divergence;
+    std::cerr << "demlab run: error: " << rec.text["error"] << "\n";
+    code = 1;
+  }
   if (lua::interrupt_requested()) code = 128 + lua::interrupt_signal();  // as a shell reports it
+  if (code) {
+    // Where to resume from. The checkpoint work (--checkpoint-every) sets
+    // ctx.last_checkpoint to the last one written before the failure.
+    const std::string cp = ctx.last_checkpoint.empty() ? "none" : ctx.last_checkpoint;
+    rec.text["last_checkpoint"] = cp;
+    std::cerr << "demlab run: last good checkpoint: "
+              << (ctx.last_checkpoint.empty() ? "none (no checkpoint was written)" : cp) << "\n";
+  }
   rec.text["sandbox"] = ctx.sandboxed ? "on" : "off (--unsafe-lua)";
   line.finish();
   // The clock is the one thing a pinned run (SOURCE_DATE_EPOCH) must not record.

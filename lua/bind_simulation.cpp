@@ -628,6 +628,24 @@ DISPATCH(thickness)
 
 // --- stepping ---
 
+// s.step(n), counting the steps taken (also those of a call that failed
+// part-way) and keeping the first divergence in the run context: a protocol
+// that catches the error (pcall) and goes on still ends as an incomplete run
+// (cli/cmd_run.cpp), not as a complete one with non-finite numbers in it.
+template <int D>
+void step_counted(lua_State* L, Simulation<D>& s, int64_t n) {
+  RunContext& rc = context(L);
+  const int64_t before = s.steps();
+  try {
+    s.step(n);
+  } catch (const SimulationError& e) {
+    rc.steps += s.steps() - before;
+    if (rc.divergence.empty()) rc.divergence = e.what();
+    throw;
+  }
+  rc.steps += s.steps() - before;
+}
+
 template <int D>
 int step_(lua_State* L, Simulation<D>& s) {
   const int64_t n = lua_isnoneornil(L, 2) ? 1 : to_integer(L, 2, "step: n");
@@ -637,9 +655,8 @@ int step_(lua_State* L, Simulation<D>& s) {
   constexpr int64_t kChunk = 1000;
   for (int64_t done = 0; done < n;) {
     const int64_t k = std::min(kChunk, n - done);
-    s.step(k);
+    step_counted(L, s, k);
     done += k;
-    context(L).steps += k;
     if (interrupt_requested() && done < n)
       input_error("interrupted (", interrupt_signal_name(), ") after ", done, " of ", n, " steps");
   }
@@ -682,12 +699,10 @@ int run_until_(lua_State* L, Simulation<D>& s) {
   if (!has_pred && !has_unb && !has_ke) input_error("run_until: give a predicate or a criterion (unbalanced, ke_ratio)");
   int64_t taken = 0;
   const char* reason = "max_steps";
-  RunContext& rc = context(L);
   while (taken < max_steps) {
     const int64_t n = std::min(every, max_steps - taken);
-    s.step(n);
+    step_counted(L, s, n);
     taken += n;
-    rc.steps += n;
     if (has_unb || has_ke) {
       const bool ok = (!has_unb || s.stats().unbalanced_ratio < unb) && (!has_ke || ke_ratio(s) < ke);
       if (ok) {

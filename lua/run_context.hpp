@@ -28,6 +28,15 @@ struct RunContext {
   bool sandboxed = false;
   std::vector<std::string> readable_dirs;
   int64_t steps = 0;                        // steps taken by all simulations of the run
+  // The first SimulationError of a sim:step / sim:run_until (a divergence:
+  // "step S: particle P ... non-finite ..."); "" if none. Kept even when the
+  // protocol catches the Lua error, so such a run is never marked complete.
+  std::string divergence;
+  // The last good checkpoint written during the run, as the message should
+  // name it (path and step); "" while none was written. demlab run names it
+  // when the run fails (cli/cmd_run.cpp: failure_report). Checkpoints are not
+  // written yet: the --checkpoint-every work fills this in.
+  std::string last_checkpoint;
   int vtk_count = 0;                        // VTK snapshots written
   // Called by demlab.progress(fraction, label); fraction in [0, 1] or < 0 if unknown.
   std::function<void(double fraction, const std::string& label)> progress;

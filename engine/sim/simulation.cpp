@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <type_traits>
 
 #include "engine/laws/registry.hpp"
 
@@ -16,7 +18,47 @@ inline bool finite(double v) { return std::isfinite(v); }
 
 inline double sign(double v) { return (v > 0.0) - (v < 0.0); }
 
+// The sum of every component: finite if every component is (an overflow of
+// the sum of finite values is checked component by component afterwards), so
+// the divergence check costs one isfinite per particle and step.
+template <class V>
+double component_sum(const V& v) {
+  return v.sum();
+}
+inline double component_sum(double v) { return v; }
+inline double component_sum(const Dim<2>::Rot& q) { return q.c + q.s + q.theta; }
+inline double component_sum(const Eigen::Quaterniond& q) { return q.coeffs().sum(); }
+template <class V>
+bool all_finite(const V& v) {
+  return std::isfinite(component_sum(v));
+}
+template <class V>
+bool all_finite_each(const V& v) {
+  if constexpr (std::is_same_v<V, Dim<2>::Rot>) return std::isfinite(v.c) && std::isfinite(v.s) && std::isfinite(v.theta);
+  else if constexpr (std::is_same_v<V, Eigen::Quaterniond>) return v.coeffs().allFinite();
+  else return finite(v);
+}
+
 }  // namespace
+
+// The first non-finite value of a step, found in integrate(): the particle of
+// lowest index holding one, and which of its quantities (in the order they
+// are computed: force and torque, then velocities, then orientation and
+// position) are non-finite.
+template <int D>
+std::string Simulation<D>::non_finite_state(int i) const {
+  std::string what;
+  auto add = [&what](bool ok, const char* name) {
+    if (!ok) what += (what.empty() ? "" : ", ") + std::string(name);
+  };
+  add(all_finite_each(p_.f[i]), "force");
+  add(all_finite_each(p_.t[i]), "torque");
+  add(all_finite_each(p_.v[i]), "velocity");
+  add(all_finite_each(p_.w[i]), "angular velocity");
+  add(all_finite_each(p_.q[i]), "orientation");
+  add(all_finite_each(p_.x[i]), "position");
+  return what;
+}
 
 template <int D>
 Simulation<D>::Simulation(double thickness) : thickness_(D == 2 ? thickness : 1.0) {
@@ -373,6 +415,7 @@ void Simulation<D>::integrate(const LawTally& tally) {
   double ke_t = 0.0, ke_r = 0.0, damp = 0.0, grav = 0.0, clamp = 0.0;
   double max_d2 = 0.0;
   const GlobalDamping dmp = damping_;
+  int first_bad = -1, n_bad = 0;
   for (int i = 0; i < n; ++i) {
     Vec& v = p_.v[i];
     Ang& w = p_.w[i];
@@ -418,14 +461,32 @@ void Simulation<D>::integrate(const LawTally& tally) {
     }
     p_.x[i] += dt * v;
     const double d2 = (p_.x[i] - x_at_build_[i]).squaredNorm();
-    if (!(d2 <= max_d2)) {
-      if (!std::isfinite(d2))
-        simulation_error("step ", steps_, ": particle ", p_.id[i], " has a non-finite position; the run diverged "
-                         "(time step ", dt, " s against a critical ", critical_time_step_unchecked(),
-                         " s; check the stiffnesses and Δt)");
-      max_d2 = d2;
+    if (d2 > max_d2) max_d2 = d2;
+    // Divergence: everything this step computed for the particle. A force or
+    // torque goes non-finite first and reaches the velocities in this same
+    // update; a torque reaches the positions only through the contacts of the
+    // next step, so checking positions alone would be a step late.
+    // Also a displacement whose square overflows (|Δx| > 1e154 m since the
+    // last contact search): a diverging bonded pair can saturate there, the
+    // contact law's arithmetic keeping every value finite but meaningless.
+    if (!std::isfinite(d2) ||
+        (!std::isfinite(component_sum(p_.f[i]) + component_sum(p_.t[i]) + component_sum(v) + component_sum(w) +
+                        component_sum(p_.q[i]) + component_sum(p_.x[i])) &&
+         !non_finite_state(i).empty())) {
+      if (first_bad < 0) first_bad = i;
+      ++n_bad;
     }
   }
+  // Stop within the step: every particle has been updated, so the state left
+  // behind shows every non-finite value of the step, not half a step.
+  if (first_bad >= 0)
+    simulation_error("step ", steps_, ": particle ", p_.id[first_bad], " (index ", first_bad, ") ",
+                     non_finite_state(first_bad).empty()
+                         ? std::string("has moved more than 1e154 m since the last contact search")
+                         : "has a non-finite " + non_finite_state(first_bad),
+                     n_bad > 1 ? cat(" (", n_bad, " particles in this step)") : std::string(),
+                     "; the run diverged (time step ", dt, " s against a critical ", critical_time_step_unchecked(),
+                     " s; check the stiffnesses and Δt)");
   for (size_t w = 0; w < walls_.size(); ++w) walls_[w].point += dt * walls_[w].velocity;
   max_disp2_ = max_d2;
   energy_.kinetic_translation = ke_t;

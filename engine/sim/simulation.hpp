@@ -163,7 +163,8 @@ class Simulation {
   void ensure_valid();
   bool needs_rebuild() const;
   void compute_forces(LawTally& tally);
-  void integrate(const LawTally& tally);
+  void integrate(const LawTally& tally);  // throws SimulationError at the first non-finite value
+  std::string non_finite_state(int i) const;  // "force, velocity, ..." of particle i; "" if all finite
   int pair_law(int i, int j) const;
   int add_law(const std::string& name, const LawParams& params);
   double critical_time_step_unchecked() const;

@@ -54,6 +54,20 @@ demlab_expect(run_syntax_error lua 1 "syntax error: .*bad_syntax.lua:3:"
 demlab_expect(run_runtime_error lua 1 "runtime_error.lua:4: step: n = -5, expected >= 0.*stack traceback"
   "${BIN}|run|${HERE}/runtime_error.lua|--out|${OUT}/runtime_error.h5"
   "${CHECK}_runtime.h5|--set|file=${OUT}/runtime_error.h5|--set|expect=incomplete")
+# Numerical faults: a stiffness typo (K_nc 1e6 too large) under a fixed, forced Δt stops at the first
+# non-finite value with the step and the particle named, and the run file says incomplete; also when
+# the protocol catches the error and goes on.
+demlab_expect(run_diverging_stiffness_typo lua 1
+  "step [0-9]+: particle [0-9]+ .index [0-9]+. (has a non-finite [a-z ,]+|has moved more than 1e154 m)[^;]*; the run diverged.*last good checkpoint: none"
+  "${BIN}|run|${HERE}/diverging.lua|--set|knc=1e16|--out|${OUT}/diverging.h5"
+  "${CHECK}_diverging.h5|--set|file=${OUT}/diverging.h5|--set|expect=incomplete")
+demlab_expect(run_diverging_caught_by_protocol lua 1
+  "the simulation diverged and the protocol went on: step [0-9]+: particle [0-9]+ .*last good checkpoint: none"
+  "${BIN}|run|${HERE}/diverging.lua|--set|knc=1e16|--set|catch=true|--set|steps=2000|--out|${OUT}/diverging_caught.h5"
+  "${CHECK}_diverging_caught.h5|--set|file=${OUT}/diverging_caught.h5|--set|expect=incomplete")
+# The same protocol at the intended stiffness runs to its end (the test above fails for the typo, not the protocol).
+demlab_expect(run_diverging_nominal lua 0 "finished 2000 steps"
+  "${BIN}|run|${HERE}/diverging.lua|--set|steps=2000|--out|${OUT}/diverging_nominal.h5")
 demlab_expect(run_unknown_material_field lua 1 "bad_field.json': unknown field 'densty'"
   "${BIN}|run|${LAB}/uniaxial_compression_2d.lua|--material|${HERE}/bad_field.json|--out|${OUT}/bad_field.h5")
 demlab_expect(run_missing_material lua 1 "material file '.*no_such_material.json': not found"
