@@ -322,6 +322,7 @@ void fsync_path(const std::string& p, bool directory) {
 class Reader {
  public:
   explicit Reader(std::string path) : path_(std::move(path)) {}
+  void set_file_bytes(hsize_t n) { file_bytes_ = n; }  // 0: unknown
 
   [[noreturn]] void fail(const std::string& what) const {
     input_error("run file '", path_, "': ", what, hdf5_reason());
@@ -382,6 +383,9 @@ class Reader {
       }
     } else {
       const std::size_t size = H5Tget_size(type.get());
+      if (file_bytes_ > 0 && size > file_bytes_)
+        fail(what + " claims a string of " + std::to_string(size) + " bytes but the file has " +
+             std::to_string(file_bytes_) + " (truncated or damaged)");
       std::string buf(size, '\0');
       if (size > 0 && H5Aread(a.get(), type.get(), buf.data()) < 0) fail("cannot read " + what);
       // Null-terminated and null-padded strings end at the first NUL;
@@ -416,9 +420,26 @@ class Reader {
     const int rank = H5Sget_simple_extent_ndims(space.get());
     if (rank < 0) fail("cannot read the shape of '" + what + "'");
     dims.assign(static_cast<std::size_t>(rank), 0);
-    if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+    if (rank > 0 && H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr) < 0)
+      fail("cannot read the shape of '" + what + "'");
+    // A damaged dataspace can claim any shape: count in a way that cannot
+    // wrap (a wrapped count would let HDF5 write past the buffer) and refuse
+    // more values than the file can hold before allocating them. Compact and
+    // contiguous data (what demlab writes) are stored uncompressed in the
+    // file; chunked data may be compressed, so only the absolute cap applies.
+    constexpr hsize_t kMaxValues = hsize_t(1) << 31;  // 16 GiB of doubles
     hsize_t n = 1;
-    for (hsize_t d : dims) n *= d;
+    for (hsize_t d : dims) {
+      if (d != 0 && n > kMaxValues / d)
+        fail("dataset '" + what + "' claims more than 2^31 values (a damaged shape?)");
+      n *= d;
+    }
+    H5Id dcpl(H5Dget_create_plist(set.get()), H5Pclose);
+    const H5D_layout_t layout = dcpl.valid() ? H5Pget_layout(dcpl.get()) : H5D_LAYOUT_ERROR;
+    const std::size_t value_size = H5Tget_size(type.get());
+    if (layout != H5D_CHUNKED && file_bytes_ > 0 && value_size > 0 && n > file_bytes_ / value_size)
+      fail("dataset '" + what + "' claims " + std::to_string(n) + " values of " + std::to_string(value_size) +
+           " bytes but the file has " + std::to_string(file_bytes_) + " bytes (truncated or damaged)");
     std::vector<double> out(n);
     if (n > 0 &&
         H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
@@ -445,6 +466,7 @@ class Reader {
   }
 
   std::string path_;
+  hsize_t file_bytes_ = 0;
 };
 
 std::vector<std::string> split_order(const std::string& joined) {
@@ -653,11 +675,13 @@ void write_run_file(const std::string& path, const RunRecord& run) {
 
 RunRecord read_run_file(const std::string& path) {
   QuietHdf5 quiet;
-  const Reader rd(path);
+  Reader rd(path);
   std::error_code ec;
   if (!fs::exists(path, ec)) input_error("run file '", path, "': no such file");
   if (fs::is_directory(path, ec))
     input_error("run file '", path, "': is a directory, expected an HDF5 file");
+  const auto bytes = fs::file_size(path, ec);
+  rd.set_file_bytes(ec ? 0 : static_cast<hsize_t>(bytes));
   if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
     std::fclose(f);
   } else {
