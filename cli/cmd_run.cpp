@@ -357,7 +357,21 @@ int cmd_run(int argc, char** argv) {
     std::cerr << "demlab run: cannot restart from checkpoint '" << restart << "': " << failure << "\n";
     return 2;
   }
+  if (code == 0 && !ctx.divergence.empty()) {
+    // The protocol caught the divergence (pcall) and went on: its numbers after it are not a result.
+    line.finish();
+    rec.text["status"] = "incomplete";
+    rec.text["error"] = "the simulation diverged and the protocol went on: " + ctx.divergence;
+    std::cerr << "demlab run: error: " << rec.text["error"] << "\n";
+    code = 1;
+  }
   if (lua::interrupt_requested()) code = 128 + lua::interrupt_signal();  // as a shell reports it
+  if (code) {
+    // Where to resume from (the error message names it too, with its step).
+    const std::string cp = ctx.last_checkpoint();
+    rec.text["last_checkpoint"] = cp.empty() ? "none" : cp;
+    std::cerr << "demlab run: last good checkpoint: " << (cp.empty() ? "none (no checkpoint was written)" : cp) << "\n";
+  }
   rec.text["sandbox"] = ctx.sandboxed ? "on" : "off (--unsafe-lua)";
   line.finish();
   // The clock is the one thing a pinned run (SOURCE_DATE_EPOCH) must not record.

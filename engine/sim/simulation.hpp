@@ -187,7 +187,8 @@ class Simulation {
   void build_gather_index();
   void gather_forces();
   double add_gravity();
-  void integrate(const LawTally& tally);
+  void integrate(const LawTally& tally);  // throws SimulationError at the first non-finite value
+  std::string non_finite_state(int i) const;  // "force, velocity, ..." of particle i; "" if all finite
   template <class F>
   void parallel_blocks(int blocks, F&& fn);
   // body(i, sums) for every particle, in fixed blocks of particles run in
@@ -251,7 +252,8 @@ class Simulation {
   struct BlockSums {
     double ke_t = 0, ke_r = 0, damp = 0, grav = 0, clamp = 0, max_d2 = 0, resultant = 0;
     int n_free = 0;
-    int bad = -1;  // first particle of the block with a non-finite position
+    int bad = -1;   // first particle of the block with a non-finite value
+    int n_bad = 0;  // particles of the block with one
   };
   std::vector<BlockSums> block_sums_;
 };
