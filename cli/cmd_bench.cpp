@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cli/bench_cases.hpp"
+#include "cli/bench_vs.hpp"
 #include "cli/commands.hpp"
 #include "engine/core/error.hpp"
 
@@ -46,6 +47,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int cmd_bench(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "--vs") return bench::cmd_bench_vs(argc - 1, argv + 1);  // bench/vs/
   namespace po = boost::program_options;
   std::string case_name = "all";
   bench::CaseOptions opt;

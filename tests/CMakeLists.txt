@@ -37,3 +37,4 @@ demlab_binary_test_folder(lab)
 demlab_test_folder(lua lua demlab_lua)
 add_subdirectory(lua)  # protocol runs through the demlab binary
 add_subdirectory(regress)  # demlab regress end to end
+add_subdirectory(bench)  # bench/vs driver and specimen files, no peers needed

@@ -1,0 +1,31 @@
+# Bad specimen files: exit 2 and a message naming the file, the line and what was expected.
+file(REMOVE_RECURSE ${OUT})
+file(MAKE_DIRECTORY ${OUT})
+function(expect_bad name content regex)
+  file(WRITE ${OUT}/${name}.txt "${content}")
+  execute_process(COMMAND ${BIN} bench --vs run --input ${OUT}/${name}.txt RESULT_VARIABLE rc
+                  OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 2)
+    message(FATAL_ERROR "${name}: expected exit 2, got ${rc}: ${out}${err}")
+  endif()
+  if(NOT err MATCHES "${regex}")
+    message(FATAL_ERROR "${name}: message '${err}' does not match '${regex}'")
+  endif()
+endfunction()
+expect_bad(no_format "problem packing\n" "no_format.txt:1: expected 'format demlab-vs-1' first")
+expect_bad(bad_radius "format demlab-vs-1\nproblem packing\nparticles 2\n0 0 0 0.001\n0 0 1 -1\nbonds 0\n"
+           "bad_radius.txt:5: expected 'x y z r' with finite numbers and r > 0")
+expect_bad(short "format demlab-vs-1\nproblem packing\nparticles 3\n0 0 0 0.001\n" "short.txt: ends after 1 of 3 particle lines")
+expect_bad(bad_bond "format demlab-vs-1\nproblem block\nparticles 2\n0 0 0 0.001\n0 0 1 0.001\nbonds 1\n1 0\n"
+           "bad_bond.txt:7: expected 'i j' with 0 <= i < j < 2")
+expect_bad(missing_param "format demlab-vs-1\nproblem packing\nparticles 1\n0 0 0 0.001\nbonds 0\n"
+           "missing_param.txt: missing 'param ")
+expect_bad(unknown_line "format demlab-vs-1\nproblem packing\nspeed 3\n" "unknown_line.txt:3: unknown line")
+execute_process(COMMAND ${BIN} bench --vs run --input ${OUT}/does_not_exist.txt RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "cannot read the specimen file '.*does_not_exist.txt'")
+  message(FATAL_ERROR "missing file: exit ${rc}, '${err}'")
+endif()
+execute_process(COMMAND ${BIN} bench --vs prepare --problem sand --out ${OUT}/x.txt RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "unknown --problem 'sand' \\(known: packing, block\\)")
+  message(FATAL_ERROR "unknown problem: exit ${rc}, '${err}'")
+endif()
