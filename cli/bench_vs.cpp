@@ -197,9 +197,9 @@ LawParams packing_law(const VsSpecimen& s) {
 
 // (a) 20,000 spheres r = 1 mm ± 10 % on the sites of a loose FCC lattice
 // (spacing 2.3 mm, solid fraction ≈ 0.5) in a square box, collapsed under
-// gravity, frictionless, with local damping until the translational kinetic
-// energy is below 1e-6 of the potential energy of lifting every sphere by
-// its radius. Footprint
+// gravity, frictionless, with local damping 0.7 until the translational
+// kinetic energy is below 1e-5 of the potential energy of lifting every
+// sphere by its radius (mean speed ≈ 0.4 mm/s). Footprint
 // 40 mm × 40 mm at 20,000 (scaled with N^(1/3)), bed about 85 mm deep.
 VsSpecimen prepare_packing(int n, uint64_t seed) {
   VsSpecimen s;
@@ -247,7 +247,7 @@ VsSpecimen prepare_packing(int n, uint64_t seed) {
   sim.set_gravity(Vec(0, 0, -g));
   sim.set_skin(s.param("skin"));
   sim.set_sort_interval(20);
-  sim.set_damping({GlobalDamping::kLocal, 0.3, 0.3});
+  sim.set_damping({GlobalDamping::kLocal, 0.7, 0.7});  // settling only (as demlab.compaction)
   const double dt = sim.time_step();  // demlab's own rule: 0.2 × the critical step
   s.set_param("dt", dt);
 
@@ -265,7 +265,7 @@ VsSpecimen prepare_packing(int n, uint64_t seed) {
     if (steps % 10000 == 0)
       std::fprintf(stderr, "bench --vs prepare packing: %lld steps, kinetic/(m g r) = %.3g\n",
                    static_cast<long long>(steps), ke_ratio);
-    if (steps >= 10000 && ke_ratio < 1e-6) break;
+    if (steps >= 10000 && ke_ratio < 1e-5) break;  // mean speed ≈ 0.4 mm/s, below the lid speed
   }
   const Coordination c = coordination(sim);
   // Positions in a random order again (the engine sorted them by cell): a

@@ -180,9 +180,10 @@ def make_runners(args, spec, out):
         elif code == "liggghts":
             if problem != "packing":
                 continue  # (b) is demlab vs YADE only (issue 7)
-            exe = shutil.which("liggghts")
+            exe = shutil.which(args.liggghts)
             if not exe:
-                skipped.append(("liggghts", "not found on PATH (apt-get install liggghts)"))
+                skipped.append(("liggghts", "'%s' not found (apt-get install liggghts, or give --liggghts)" %
+                                args.liggghts))
                 continue
             v = liggghts_files(spec, out)
 
@@ -199,9 +200,9 @@ def make_runners(args, spec, out):
                 return r
             runners.append(("liggghts", go))
         elif code == "yade":
-            exe = shutil.which("yade")
+            exe = shutil.which(args.yade)
             if not exe:
-                skipped.append(("yade", "not found on PATH (apt-get install yade)"))
+                skipped.append(("yade", "'%s' not found (apt-get install yade, or give --yade)" % args.yade))
                 continue
 
             def go(round_no, exe=exe):
@@ -284,6 +285,8 @@ def table(rows_by_problem, skipped_by_problem, load0, load1, specs, prep_info):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--demlab", default=os.path.join(ROOT, "build", "demlab"), help="the demlab binary")
+    ap.add_argument("--liggghts", default="liggghts", help="the LIGGGHTS binary (name on PATH or path)")
+    ap.add_argument("--yade", default="yade", help="the YADE binary (name on PATH or path)")
     ap.add_argument("--out", default="bench-vs-out", help="folder for specimens, logs, runs.jsonl, table.md")
     ap.add_argument("--problems", default="packing,block", help="packing (a), block (b), or both")
     ap.add_argument("--codes", default=",".join(ALL_CODES), help="of " + ", ".join(ALL_CODES) +

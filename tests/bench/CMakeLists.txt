@@ -1,7 +1,7 @@
 # bench/vs (the side-by-side benchmark against LIGGGHTS and YADE) without
 # the peers and without timing anything: the specimen file round trip, bad
 # specimen files named with their line, and the driver on a tiny problem
-# with the peers hidden (PATH emptied), which must still produce a complete
+# with the peers pointed at missing binaries, which must still produce a complete
 # table and say that each peer was skipped. Label "bench".
 set(BIN $<TARGET_FILE:demlab>)
 set(OUT ${CMAKE_CURRENT_BINARY_DIR})

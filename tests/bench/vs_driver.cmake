@@ -1,10 +1,10 @@
 # bench/vs/run.py on a tiny problem with every code asked for but the peers
-# hidden (PATH emptied): demlab's rows are complete, each peer is named as
+# pointed at binaries that do not exist: demlab's rows are complete, each peer is named as
 # skipped, the table is written as Markdown, and the physics columns carry
 # real numbers (a settled bed has contacts; the block starts with the file's bonds).
 file(REMOVE_RECURSE ${OUT})
-execute_process(COMMAND ${CMAKE_COMMAND} -E env PATH=/nonexistent
-                        ${PYTHON} ${DRIVER} --demlab ${BIN} --out ${OUT} --codes demlab,demlab2,liggghts,yade
+execute_process(COMMAND ${PYTHON} ${DRIVER} --demlab ${BIN} --out ${OUT} --codes demlab,demlab2,liggghts,yade
+                        --liggghts ${OUT}/no/liggghts --yade ${OUT}/no/yade
                         --packing-particles 300 --block-particles 200 --steps 100 --repeat 1
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 message("${out}")
@@ -19,9 +19,9 @@ foreach(re
     "\\| packing \\| demlab \\| 1 \\| 300 \\| 100 \\| [0-9.e-]+ \\| [1-9][0-9,]* \\| [0-9.e-]+ \\| [0-9.e+-]+ \\|"
     "\\| packing \\| demlab \\| 2 \\| 300 \\| 100 \\|"
     "\\| block \\| demlab \\| 1 \\| 200 \\| 100 \\| [0-9.e-]+ \\| [1-9][0-9,]* \\|"
-    "\\| packing \\| liggghts \\| .* skipped .* not found on PATH"
-    "\\| packing \\| yade \\| .* skipped .* not found on PATH"
-    "\\| block \\| yade \\| .* skipped .* not found on PATH"
+    "\\| packing \\| liggghts \\| .* skipped .* not found \\(apt-get install"
+    "\\| packing \\| yade \\| .* skipped .* not found \\(apt-get install"
+    "\\| block \\| yade \\| .* skipped .* not found \\(apt-get install"
     "Load average \\(1 min\\) at start [0-9.]+, at end [0-9.]+"
     "Specimen packing: .*coordination = [0-9.]+")
   if(NOT md MATCHES "${re}")
