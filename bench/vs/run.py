@@ -282,6 +282,35 @@ def table(rows_by_problem, skipped_by_problem, load0, load1, specs, prep_info):
     return "\n".join(lines + notes) + "\n"
 
 
+def tabulate_runs(path):
+    """The table of the runs recorded in a runs.jsonl (medians of the rounds there)."""
+    try:
+        runs = [json.loads(ln) for ln in open(path) if ln.strip()]
+    except (OSError, ValueError) as e:
+        die("cannot read the runs file '%s': %s" % (path, e))
+    out = os.path.dirname(os.path.abspath(path))
+    by_problem, prep_info, rounds = {}, {}, 0
+    for r in runs:
+        problem = r.get("problem") or ("packing" if "lid_force" in r else "block")
+        by_problem.setdefault(problem, {}).setdefault(r["label"], []).append(r)
+        rounds = max(rounds, r.get("round", 1))
+    for problem in by_problem:
+        spec_path = os.path.join(out, problem + ".txt")
+        if os.path.exists(spec_path):
+            spec = read_specimen(spec_path)
+            prep_info[problem] = dict(spec["info"])
+            if problem == "block":
+                prep_info[problem]["bonds_in_file"] = len(spec["bonds"])
+    rows = {p: [summarise(label, rs) for label, rs in labels.items()] for p, labels in by_problem.items()}
+    loads = [r["load1"] for r in runs if "load1" in r]
+    text = table(rows, {}, min(loads) if loads else float("nan"), max(loads) if loads else float("nan"), {}, prep_info)
+    text = text.replace("Load average (1 min) at start", "Load average (1 min) after each run: min").replace(
+        ", at end ", ", max ")
+    print("Median of the runs in %s (up to %d rounds)\n" % (path, rounds))
+    print(text)
+    return 0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--demlab", default=os.path.join(ROOT, "build", "demlab"), help="the demlab binary")
@@ -300,7 +329,11 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--reuse", action="store_true", help="reuse the specimen files already in --out")
     ap.add_argument("--timeout", type=float, default=7200, help="seconds per single run")
+    ap.add_argument("--from-runs", metavar="RUNS_JSONL",
+                    help="no runs: tabulate the runs of an earlier (or interrupted) run.py from its runs.jsonl")
     args = ap.parse_args()
+    if args.from_runs:
+        return tabulate_runs(args.from_runs)
     args.codes = [c for c in args.codes.split(",") if c]
     for c in args.codes:
         if c not in ALL_CODES:
