@@ -11,13 +11,10 @@
 #include <sstream>
 
 #include "engine/core/error.hpp"
+#include "engine/core/thread_pool.hpp"
 #include "engine/sim/measure.hpp"
 #include "engine/sim/simulation.hpp"
 #include "engine/specimen/generate.hpp"
-
-#ifdef DEMLAB_OPENMP
-#include <omp.h>
-#endif
 
 namespace demlab::bench {
 
@@ -577,11 +574,7 @@ int cmd_bench_vs(int argc, char** argv) {
   if (action == "run") {
     need(input, "--input");
     if (threads < 1) input_error("bench --vs run: --threads ", threads, ": expected at least 1");
-#ifdef DEMLAB_OPENMP
-    omp_set_num_threads(threads);
-#else
-    if (threads != 1) input_error("bench --vs run: --threads ", threads, ": this build has no OpenMP");
-#endif
+    set_default_threads(threads);
     const VsSpecimen s = read_vs_specimen(input);
     const double file_steps = s.param("steps");
     const int64_t n_steps = steps > 0 ? steps : static_cast<int64_t>(file_steps);
