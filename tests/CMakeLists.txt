@@ -3,6 +3,10 @@ include(GoogleTest)
 
 # One binary per test folder; each test is registered with ctest by name.
 # Libraries beyond the engine that a folder needs follow the label.
+# The fast tests, which the sanitizer builds run (./demlab.sh asan|tsan, and
+# `test` after the whole suite), are the labels unit and laws: the engine,
+# the laws and the parsers, the malformed-input corpora and damaged run files
+# among them (ctest -L '^(unit|laws)$').
 function(demlab_test_folder name label)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*_test.cpp)
   if(sources)
@@ -14,6 +18,7 @@ endfunction()
 
 demlab_test_folder(unit unit)
 demlab_test_folder(laws laws)
+target_compile_definitions(unit_tests PRIVATE DEMLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")  # fuzz_findings_test: tests/fuzz/regressions
 demlab_test_folder(reports reports demlab_reports)
 
 # Tests that run the demlab binary (calibration, sweeps, protocol checks on

@@ -1,4 +1,4 @@
-# Nightly regression of the protocol outputs: the whole tests_lab/nightly
+# Nightly: the fuzz targets (job fuzz, below) and the regression of the protocol outputs: the whole tests_lab/nightly
 # suite (demlab regress) against its stored baselines. The report (index.md,
 # figures of the cases that moved, run files, logs) and the JUnit file are
 # kept as an artifact whether the suite passed or not. The quick part of the
@@ -37,3 +37,30 @@ jobs:
           name: nightly-regression-report
           path: nightly_report
           retention-days: 30
+
+  # The parsers under libFuzzer (tests/fuzz; README "Fuzzing and sanitizers"):
+  # each target for 5 minutes from the seeds, ASan + UBSan, failing on any
+  # finding. Too long for every commit (.ci/run replays the past findings in
+  # the unit tests instead); the inputs found are kept as an artifact.
+  fuzz:
+    runs-on: ubuntu-latest
+    container: debian:12
+    timeout-minutes: 60
+    steps:
+      - name: git
+        run: apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends git ca-certificates
+      - uses: actions/checkout@v4
+      - name: ./demlab.sh fuzz 300
+        run: |
+          git config --global --add safe.directory "$GITHUB_WORKSPACE"
+          ./demlab.sh fuzz 300
+      - name: keep the findings
+        if: always()
+        uses: actions/upload-artifact@v4
+        with:
+          name: fuzz-findings
+          path: |
+            build-fuzz/tests/fuzz/findings_*
+            build-fuzz/fuzz_tests.log
+          retention-days: 30
+          if-no-files-found: ignore

@@ -1,0 +1,14 @@
+// libFuzzer entry point: material files (materials/material_file.hpp),
+// parsed from the bytes as given.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "materials/material_file.hpp"
+#include "tests/fuzz/fuzz_common.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  demlab::fuzz::expect_parse_or_input_error("material file", [&] { (void)demlab::parse_material(text, "fuzz.json"); });
+  return 0;
+}
