@@ -60,7 +60,7 @@ sanitizer_test() {  # DIR
 fuzz() {  # SECONDS
   install_deps "${FUZZ_PACKAGES[@]}"
   CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" -DDEMLAB_FUZZ=ON -DDEMLAB_TESTS=OFF -DDEMLAB_OPENMP=OFF \
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" -DDEMLAB_FUZZ=ON -DDEMLAB_TESTS=OFF \
     "-DDEMLAB_FUZZ_SECONDS=${1:-20}" >/dev/null
   cmake --build build-fuzz -j "$(nproc)"
   local log=build-fuzz/fuzz_tests.log
