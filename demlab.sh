@@ -53,8 +53,14 @@ sanitizer_build() {  # DIR OPTION [cmake args...]
   cmake --build "$dir" -j "$(nproc)" --target unit_tests laws_tests
 }
 FAST_LABELS='^(unit|laws)$'  # the fast tests (tests/CMakeLists.txt)
-sanitizer_test() {  # DIR
-  ctest --test-dir "$1" -L "$FAST_LABELS" --output-on-failure -j "$(nproc)"
+# EnergyConservation.BondedFccBlockOfSpheres is left out of the sanitizer runs
+# in ./demlab.sh test: 284 of their 312 s, a long physics run through code
+# the other tests cover (it runs in the normal build). asan/tsan run it.
+SLOW_UNDER_SANITIZERS='^EnergyConservation\.BondedFccBlockOfSpheres$'
+sanitizer_test() {  # DIR [ctest args...]
+  local dir=$1
+  shift
+  ctest --test-dir "$dir" -L "$FAST_LABELS" --output-on-failure -j "$(nproc)" "$@"
 }
 
 fuzz() {  # SECONDS
@@ -89,7 +95,7 @@ case "$cmd" in
       echo "demlab.sh: the ASan/UBSan build (build-asan) and its fast tests" >&2
       start=$(date +%s)
       sanitizer_build build-asan DEMLAB_ASAN
-      sanitizer_test build-asan || status=$?
+      sanitizer_test build-asan -E "$SLOW_UNDER_SANITIZERS" || status=$?
       echo "demlab.sh: ASan/UBSan stage took $(( $(date +%s) - start )) s" >&2
     fi
     exit $status
