@@ -11,7 +11,7 @@ before and after, the measure of how shared the machine was.
 
 usage: bench/scaling.py [--demlab build/demlab] [--sizes 2000,20000,200000]
                         [--cases bonded_block_3d,settling_3d,bonded_block_2d]
-                        [--threads 2] [--repeat 3] [--out table.md]
+                        [--threads 2] [--repeat 3] [--steps N] [--out table.md]
 """
 import argparse
 import json
@@ -20,19 +20,19 @@ import subprocess
 import sys
 
 
-def bench_once(demlab, case, n, threads):
-    cmd = [demlab, "bench", "--case", case, "--particles", str(n), "--threads", str(threads)]
+def bench_once(demlab, case, n, threads, steps):
+    cmd = [demlab, "bench", "--case", case, "--particles", str(n), "--threads", str(threads), "--steps", str(steps)]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     return json.loads(out.splitlines()[-1])
 
 
-def bench(demlab, case, n, thread_counts, repeat):
+def bench(demlab, case, n, thread_counts, repeat, steps):
     """Alternates the thread counts run by run; returns per count the median
     run's fields with the spread of the rates."""
     runs = {t: [] for t in thread_counts}
     for _ in range(repeat):
         for t in thread_counts:
-            runs[t].append(bench_once(demlab, case, n, t))
+            runs[t].append(bench_once(demlab, case, n, t, steps))
     out = {}
     for t, rs in runs.items():
         rs.sort(key=lambda r: r["particle_steps_per_s"])
@@ -50,6 +50,7 @@ def main():
     ap.add_argument("--cases", default="bonded_block_3d,settling_3d,bonded_block_2d")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--steps", type=int, default=-1, help="timed steps per run (-1: each case's default)")
     ap.add_argument("--out")
     a = ap.parse_args()
     if not os.access(a.demlab, os.X_OK):
@@ -61,7 +62,7 @@ def main():
     for case in cases:
         res = {}
         for n in sizes:
-            res[n] = bench(a.demlab, case, n, (1, a.threads), a.repeat)
+            res[n] = bench(a.demlab, case, n, (1, a.threads), a.repeat, a.steps)
         ref = res.get(20000, res[sizes[0]])[1]["particle_steps_per_s"]
         for n in sizes:
             one, many = res[n][1], res[n][a.threads]
