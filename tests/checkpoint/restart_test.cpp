@@ -165,10 +165,20 @@ TEST(Restart, SigtermWritesAFinalCheckpointThatRestartsToTheSameRunFile) {
   // a trigger that never comes due: the only checkpoint is the one SIGTERM writes
   std::vector<std::string> args = small(d / "term.h5");
   args.insert(args.end(), {"--checkpoint-every", "1h", "--checkpoint", ck.string()});
-  const pid_t pid = spawn(args, d / "term.log");
-  std::this_thread::sleep_for(700ms);
-  ::kill(pid, SIGTERM);
-  ASSERT_EQ(wait_for(pid), 128 + SIGTERM) << slurp(d / "term.log");
+  // The signal must land while the protocol runs: after the handler is in
+  // place, before the (short) run ends. How long that takes depends on the
+  // machine's load, so shorter delays are tried until one interrupts the run.
+  int code = -1;
+  for (const auto delay : {700ms, 350ms, 150ms, 60ms, 25ms}) {
+    fs::remove(ck);
+    fs::remove(d / "term.h5");
+    const pid_t pid = spawn(args, d / "term.log");
+    std::this_thread::sleep_for(delay);
+    ::kill(pid, SIGTERM);
+    code = wait_for(pid);
+    if (code == 128 + SIGTERM) break;
+  }
+  ASSERT_EQ(code, 128 + SIGTERM) << "no delay interrupted the run: " << slurp(d / "term.log");
   ASSERT_TRUE(fs::exists(ck)) << slurp(d / "term.log");
   const RunRecord inc = read_run_file((d / "term.h5").string());
   EXPECT_FALSE(inc.complete());
