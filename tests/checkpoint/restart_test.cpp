@@ -112,6 +112,7 @@ TEST(Restart, KilledAtARandomStepThenRestartedGivesTheSameRunFile) {
   for (int attempt = 0; attempt < 4 && !killed; ++attempt) {
     const fs::path ck = d / "run.ckpt";
     fs::remove(ck);
+    fs::remove(d / "killed.h5");  // an earlier attempt that ran to its end wrote one
     std::vector<std::string> args = small(d / "killed.h5");
     args.insert(args.end(), {"--checkpoint-every", "3000", "--checkpoint", ck.string()});
     const pid_t pid = spawn(args, d / "killed.log");
