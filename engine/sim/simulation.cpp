@@ -517,31 +517,18 @@ void Simulation<D>::compute_forces(LawTally& tally) {
     g.force.setZero();
     for (int i : g.members) g.force += p_.f[i];
   }
-  const double mean_resultant = add_gravity();
   stats_.mean_contact_force = tally.active > 0 ? tally.force_sum / tally.active : 0.0;
+  // Gravity is added, and the unbalanced force measured, in the first lines
+  // of integrate(): one pass over the particles fewer per step.
+}
+
+// §4: the unbalanced force certifies equilibrium and quasi-static loading.
+template <int D>
+void Simulation<D>::set_unbalanced_ratio(double mean_resultant) {
   if (stats_.mean_contact_force > 0.0)
     stats_.unbalanced_ratio = mean_resultant / stats_.mean_contact_force;
   else
     stats_.unbalanced_ratio = mean_resultant > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
-}
-
-// Returns the mean resultant force on the free particles [N].
-template <int D>
-double Simulation<D>::add_gravity() {
-  // §4: the unbalanced force certifies equilibrium and quasi-static loading.
-  particle_pass([&](int i, BlockSums& sum) {
-    if (p_.is_fixed(i)) return;
-    p_.f[i] += p_.m[i] * gravity_;
-    sum.resultant += p_.f[i].norm();
-    ++sum.n_free;
-  });
-  double resultant = 0.0;
-  int n_free = 0;
-  for (const BlockSums& sum : block_sums_) {
-    resultant += sum.resultant;
-    n_free += sum.n_free;
-  }
-  return n_free > 0 ? resultant / n_free : 0.0;
 }
 
 template <int D>
@@ -549,6 +536,11 @@ void Simulation<D>::integrate(const LawTally& tally) {
   const double dt = dt_;
   const GlobalDamping dmp = damping_;
   particle_pass([&](int i, BlockSums& sum) {
+    if (!p_.is_fixed(i)) {
+      p_.f[i] += p_.m[i] * gravity_;
+      sum.resultant += p_.f[i].norm();
+      ++sum.n_free;
+    }
     Vec& v = p_.v[i];
     Ang& w = p_.w[i];
     if (p_.is_fixed(i)) {
@@ -609,9 +601,11 @@ void Simulation<D>::integrate(const LawTally& tally) {
       ++sum.n_bad;
     }
   });
-  double ke_t = 0.0, ke_r = 0.0, damp = 0.0, grav = 0.0, clamp = 0.0, max_d2 = 0.0;
-  int first_bad = -1, n_bad = 0;
+  double ke_t = 0.0, ke_r = 0.0, damp = 0.0, grav = 0.0, clamp = 0.0, max_d2 = 0.0, resultant = 0.0;
+  int first_bad = -1, n_bad = 0, n_free = 0;
   for (const BlockSums& sum : block_sums_) {
+    resultant += sum.resultant;
+    n_free += sum.n_free;
     if (first_bad < 0) first_bad = sum.bad;
     n_bad += sum.n_bad;
     ke_t += sum.ke_t;
@@ -631,6 +625,7 @@ void Simulation<D>::integrate(const LawTally& tally) {
                      n_bad > 1 ? cat(" (", n_bad, " particles in this step)") : std::string(),
                      "; the run diverged (time step ", dt, " s against a critical ", critical_time_step_unchecked(),
                      " s; check the stiffnesses and Δt)");
+  set_unbalanced_ratio(n_free > 0 ? resultant / n_free : 0.0);
   for (size_t w = 0; w < walls_.size(); ++w) walls_[w].point += dt * walls_[w].velocity;
   max_disp2_ = max_d2;
   energy_.kinetic_translation = ke_t;

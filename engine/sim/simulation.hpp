@@ -186,7 +186,7 @@ class Simulation {
   void contact_forces(LawTally& tally);
   void build_gather_index();
   void gather_forces();
-  double add_gravity();
+  void set_unbalanced_ratio(double mean_resultant);
   void integrate(const LawTally& tally);  // throws SimulationError at the first non-finite value
   std::string non_finite_state(int i) const;  // "force, velocity, ..." of particle i; "" if all finite
   template <class F>

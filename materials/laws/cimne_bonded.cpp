@@ -19,6 +19,9 @@ CimneBonded<D>::CimneBonded(const LawParams& params, double thickness) : params_
   xi_ = in.in_range_or("xi", 0.0, 0.999, 0.0);
   gap_ = in.non_negative_or("gap", 0.0);
   hide_ = rn_ / knc_;
+  half_inv_knc_ = 0.5 / knc_;
+  half_inv_knt_ = 0.5 / knt_;
+  half_inv_kt_ = 0.5 / kt_;
 }
 
 namespace {
@@ -37,8 +40,9 @@ inline double friction_update(VecT<D>& ft, const VecT<D>& n, const VecT<D>& vt, 
   const double now2 = ft.squaredNorm();
   if (now2 > 0.0 && now2 != old2) ft *= std::sqrt(old2 / now2);  // keep |F_T| through rigid rotation
   ft += kt * dt * vt;                                             // eq. 54 (force on i)
-  const double trial = ft.norm();
-  if (trial <= limit) return 0.0;                                 // eq. 55–56: stick
+  const double trial2 = ft.squaredNorm();
+  if (trial2 <= limit * limit) return 0.0;                        // eq. 55–56: stick (no root needed)
+  const double trial = std::sqrt(trial2);
   const VecT<D> pred = ft;
   ft *= limit / trial;                                            // eq. 57 (μ|F_n|, see DESIGN.md)
   return ft.dot(pred - ft) / kt;
@@ -51,24 +55,29 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
   using T = Dim<D>;
   using Vec = typename T::Vec;
   const ParticleStore<D>& p = *b.p;
-  LawTally& tally = *b.tally;
+  // Summed in a local so the sums stay in registers: through b.tally every
+  // addition would wait on a store, the compiler unable to rule out that the
+  // history writes alias it. The engine hands each block a zeroed tally, so
+  // adding the local at the end gives the same bits.
+  LawTally tally;
   const double dt = b.dt;
   for (int k = b.begin; k < b.end; ++k) {
     const int i = b.pairs[k].i, j = b.pairs[k].j;
     double* h = b.history + static_cast<size_t>(k) * kHist;
     const Vec d = p.x[j] - p.x[i];
     const double dist = d.norm();
-    const Vec n = d / dist;
     const bool bonded = h[kBeta] != 0.0;
     const double gap = dist - p.r[i] - p.r[j];  // eq. 43
-    if (!bonded && gap > 0.0) {
+    if (!bonded && gap > 0.0) {  // a Verlet candidate not touching: a third of a dense packing's list
       for (int c = 0; c < D; ++c) h[kFt + c] = 0.0;  // friction spring forgets a lost contact
       b.emit_none(k);
       continue;
     }
+    const Vec n = d / dist;
     Vec arm_i, arm_j;
     double fn;    // elastic normal force, positive in tension [N]
     double kn;    // stiffness in force now, for damping and energy
+    double half_inv_kn;  // 1 / (2 kn)
     Vec ft;       // tangential force on i
     double central = 0.0;  // part of fn acting through the centres (rolled bond, see below) [N]
     bool now_bonded = bonded;
@@ -93,6 +102,7 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
       const double capped = approach + hide_;
       const double urn = capped < 0.0 && capped < urn_points ? capped : urn_points;
       kn = urn > 0.0 ? knt_ : knc_;
+      half_inv_kn = urn > 0.0 ? half_inv_knt_ : half_inv_knc_;
       fn = kn * urn;
       central = fn - (urn_points > 0.0 ? knt_ : knc_) * urn_points;
       ft = kt_ * (ur - urn_points * n);
@@ -100,7 +110,7 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
       const bool fail_t = !fail_n && ft.squaredNorm() > rt_ * rt_;
       if (fail_n || fail_t) {
         // Fig. 10: the bond breaks for good; its stored energy is released.
-        tally.broken_bond_energy += 0.5 * fn * fn / kn + 0.5 * ft.squaredNorm() / kt_;
+        tally.broken_bond_energy += fn * fn * half_inv_kn + ft.squaredNorm() * half_inv_kt_;
         ++(fail_n ? tally.broke_tension : tally.broke_shear);
         h[kBeta] = 0.0;
         now_bonded = false;
@@ -118,6 +128,7 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
       arm_i = (p.r[i] + half) * n;
       arm_j = -(p.r[j] + half) * n;
       kn = knc_;
+      half_inv_kn = half_inv_knc_;
       fn = knc_ * gap;  // eq. 41–42: compression only
       central = 0.0;
     }
@@ -134,12 +145,13 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
     const double fnd = c_damp * vrn;
     const Vec f = (fn + fnd) * n + ft;
     tally.damping_work += fnd * vrn * dt;
-    tally.elastic_energy += 0.5 * fn * fn / kn + 0.5 * ft.squaredNorm() / kt_;
+    tally.elastic_energy += fn * fn * half_inv_kn + ft.squaredNorm() * half_inv_kt_;
     tally.force_sum += std::sqrt(fn * fn + ft.squaredNorm());
     ++tally.active;
     const Vec f_off = f - central * n;  // the central part has no arm
     b.emit(k, i, j, f, T::cross(arm_i, f_off), -T::cross(arm_j, f_off));
   }
+  *b.tally += tally;
 }
 
 template <int D>
@@ -169,7 +181,7 @@ void CimneBonded<D>::compute_walls(WallBatch<D>& b) const {
     const double fnd = c_damp * vrn;
     const Vec f = (fn + fnd) * n + spring;
     tally.damping_work += fnd * vrn * b.dt;
-    tally.elastic_energy += 0.5 * fn * fn / knc_ + 0.5 * spring.squaredNorm() / kt_;
+    tally.elastic_energy += fn * fn * half_inv_knc_ + spring.squaredNorm() * half_inv_kt_;
     tally.force_sum += std::sqrt(fn * fn + spring.squaredNorm());
     ++tally.active;
     b.sink.f[i] += f;

@@ -46,6 +46,9 @@ class CimneBonded final : public ContactLaw<D> {
   double knc_, knt_, kt_;  // effective stiffnesses (× thickness in 2D) [N/m]
   double rn_, rt_;         // effective bond strengths [N]
   double hide_;            // R_n / K_nc: the most compression a rolled bond may hide [m] (see compute)
+  // 1 / (2 K): the energy tallies multiply where they would divide (a
+  // division costs the force loop as much as a dozen multiplies).
+  double half_inv_knc_, half_inv_knt_, half_inv_kt_;
   double mu_, xi_, gap_;   // friction coefficient, damping fraction, bonding gap tolerance [m]
 };
 
