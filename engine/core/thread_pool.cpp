@@ -1,6 +1,7 @@
 #include "engine/core/thread_pool.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <string>
 
@@ -16,10 +17,23 @@
 namespace demlab {
 namespace {
 
-// A few microseconds to some tens (a pause is 10–140 cycles, by CPU): longer
-// than the serial gap between two passes of one step, short enough not to
-// matter when the cores are shared with other work.
-constexpr int kSpin = 1000;
+// Longer than the serial gap between two passes of one step, short enough
+// not to matter when the cores are shared with other work. Timed, not
+// counted: a pause instruction lasts 10 to 140 cycles depending on the CPU.
+constexpr auto kSpinTime = std::chrono::microseconds(300);
+
+// Spins until done() or kSpinTime has passed; true if done() came true.
+template <class Done>
+bool spin_until(Done done) {
+  const auto until = std::chrono::steady_clock::now() + kSpinTime;
+  for (;;) {
+    for (int s = 0; s < 64; ++s) {
+      if (done()) return true;
+      DEMLAB_CPU_RELAX();
+    }
+    if (std::chrono::steady_clock::now() >= until) return done();
+  }
+}
 
 std::atomic<int> g_default_threads{1};
 
@@ -41,7 +55,7 @@ int automatic_threads() {
 
 ThreadPool::ThreadPool(int threads) : threads_(std::max(1, threads)) {
   workers_.reserve(threads_ - 1);
-  for (int t = 1; t < threads_; ++t) workers_.emplace_back([this, t] { work(t); });
+  for (int t = 1; t < threads_; ++t) workers_.emplace_back([this] { work(); });
 }
 
 ThreadPool::~ThreadPool() {
@@ -54,10 +68,8 @@ ThreadPool::~ThreadPool() {
   for (std::thread& w : workers_) w.join();
 }
 
-void ThreadPool::run_share(int thread) {
-  const int begin = static_cast<int>(static_cast<int64_t>(blocks_) * thread / threads_);
-  const int end = static_cast<int>(static_cast<int64_t>(blocks_) * (thread + 1) / threads_);
-  for (int b = begin; b < end; ++b) {
+void ThreadPool::run_blocks() {
+  for (int b; (b = next_block_.fetch_add(1, std::memory_order_relaxed)) < blocks_;) {
     try {
       job_(ctx_, b);
     } catch (...) {
@@ -79,12 +91,12 @@ void ThreadPool::dispatch(int blocks, Job job, void* ctx) {
     blocks_ = blocks;
     error_ = nullptr;
     pending_.store(threads_ - 1, std::memory_order_relaxed);
+    next_block_.store(0, std::memory_order_relaxed);
     generation_.fetch_add(1, std::memory_order_release);
   }
   wake_.notify_all();
-  run_share(0);
-  for (int s = 0; s < kSpin && pending_.load(std::memory_order_acquire) != 0; ++s) DEMLAB_CPU_RELAX();
-  if (pending_.load(std::memory_order_acquire) != 0) {
+  run_blocks();
+  if (!spin_until([this] { return pending_.load(std::memory_order_acquire) == 0; })) {
     std::unique_lock<std::mutex> lock(mutex_);
     done_.wait(lock, [this] { return pending_.load(std::memory_order_acquire) == 0; });
   }
@@ -96,17 +108,17 @@ void ThreadPool::dispatch(int blocks, Job job, void* ctx) {
   if (error) std::rethrow_exception(error);
 }
 
-void ThreadPool::work(int thread) {
+void ThreadPool::work() {
   uint64_t seen = 0;
   for (;;) {
-    for (int s = 0; s < kSpin && generation_.load(std::memory_order_acquire) == seen; ++s) DEMLAB_CPU_RELAX();
+    spin_until([&] { return generation_.load(std::memory_order_acquire) != seen; });
     {
       std::unique_lock<std::mutex> lock(mutex_);
       wake_.wait(lock, [&] { return generation_.load(std::memory_order_acquire) != seen; });
       if (stop_) return;
       seen = generation_.load(std::memory_order_acquire);
     }
-    run_share(thread);
+    run_blocks();
     if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
       std::lock_guard<std::mutex> lock(mutex_);
       done_.notify_one();

@@ -1,17 +1,21 @@
 #pragma once
 // A fixed team of worker threads for the step loop's parallel passes.
 //
-// run(blocks, fn) calls fn(b) for every block b in [0, blocks): thread t of
-// T takes the contiguous share [t·blocks/T, (t+1)·blocks/T), the calling
-// thread being thread 0. What a block computes must depend only on the block,
+// run(blocks, fn) calls fn(b) for every block b in [0, blocks): the threads
+// (the calling one among them) claim the blocks in turn from a shared
+// counter, so a thread that drew the lighter blocks takes more of them (a
+// fixed split of ~20 uneven contact blocks left one thread idle for a tenth
+// of the pass). What a block computes must depend only on the block,
 // never on which thread runs it; callers that sum keep one partial per block
 // and add the partials in block order, so every result is the same for any
 // thread count (and the same as with no pool at all).
 //
-// Workers spin briefly, then sleep on a condition variable: a step makes
-// three or four passes a few hundred microseconds apart, so a short spin
-// saves the wake-up latency, and sleeping keeps an idle simulation (a Lua
-// protocol between steps, a shared machine) from burning a core.
+// Workers spin for a while (kSpinTime), then sleep on a condition variable:
+// a step makes three passes with serial work between them (the walls, a
+// Verlet rebuild) of up to a few hundred microseconds, so the spin saves the
+// wake-up latency (tens of microseconds on a virtual machine), and sleeping
+// keeps an idle simulation (a Lua protocol between steps, a shared machine)
+// from burning a core.
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -43,8 +47,8 @@ class ThreadPool {
  private:
   using Job = void (*)(void*, int);
   void dispatch(int blocks, Job job, void* ctx);
-  void work(int thread);
-  void run_share(int thread);
+  void work();
+  void run_blocks();
 
   const int threads_;
   std::vector<std::thread> workers_;
@@ -52,6 +56,7 @@ class ThreadPool {
   std::condition_variable wake_, done_;
   std::atomic<uint64_t> generation_{0};
   std::atomic<int> pending_{0};
+  std::atomic<int> next_block_{0};
   bool stop_ = false;
   Job job_ = nullptr;
   void* ctx_ = nullptr;
