@@ -54,8 +54,9 @@ int automatic_threads() {
 }
 
 ThreadPool::ThreadPool(int threads) : threads_(std::max(1, threads)) {
+  shares_ = std::make_unique<Share[]>(threads_);
   workers_.reserve(threads_ - 1);
-  for (int t = 1; t < threads_; ++t) workers_.emplace_back([this] { work(); });
+  for (int t = 1; t < threads_; ++t) workers_.emplace_back([this, t] { work(t); });
 }
 
 ThreadPool::~ThreadPool() {
@@ -68,14 +69,50 @@ ThreadPool::~ThreadPool() {
   for (std::thread& w : workers_) w.join();
 }
 
-void ThreadPool::run_blocks() {
-  for (int b; (b = next_block_.fetch_add(1, std::memory_order_relaxed)) < blocks_;) {
+namespace {
+constexpr uint64_t pack(uint32_t front, uint32_t back) { return static_cast<uint64_t>(back) << 32 | front; }
+constexpr uint32_t front_of(uint64_t r) { return static_cast<uint32_t>(r); }
+constexpr uint32_t back_of(uint64_t r) { return static_cast<uint32_t>(r >> 32); }
+}  // namespace
+
+bool ThreadPool::take_front(int share, int& block) {
+  std::atomic<uint64_t>& range = shares_[share].range;
+  uint64_t r = range.load(std::memory_order_relaxed);
+  while (front_of(r) < back_of(r)) {
+    if (range.compare_exchange_weak(r, pack(front_of(r) + 1, back_of(r)), std::memory_order_relaxed)) {
+      block = static_cast<int>(front_of(r));
+      return true;
+    }
+  }
+  return false;
+}
+
+bool ThreadPool::take_back(int share, int& block) {
+  std::atomic<uint64_t>& range = shares_[share].range;
+  uint64_t r = range.load(std::memory_order_relaxed);
+  while (front_of(r) < back_of(r)) {
+    if (range.compare_exchange_weak(r, pack(front_of(r), back_of(r) - 1), std::memory_order_relaxed)) {
+      block = static_cast<int>(back_of(r) - 1);
+      return true;
+    }
+  }
+  return false;
+}
+
+void ThreadPool::run_blocks(int thread) {
+  auto run = [this](int b) {
     try {
       job_(ctx_, b);
     } catch (...) {
       std::lock_guard<std::mutex> lock(mutex_);
       if (!error_) error_ = std::current_exception();
     }
+  };
+  int b;
+  while (take_front(thread, b)) run(b);
+  for (int k = 1; k < threads_; ++k) {
+    const int victim = (thread + k) % threads_;
+    while (take_back(victim, b)) run(b);
   }
 }
 
@@ -91,11 +128,15 @@ void ThreadPool::dispatch(int blocks, Job job, void* ctx) {
     blocks_ = blocks;
     error_ = nullptr;
     pending_.store(threads_ - 1, std::memory_order_relaxed);
-    next_block_.store(0, std::memory_order_relaxed);
+    for (int t = 0; t < threads_; ++t) {
+      const auto begin = static_cast<uint32_t>(static_cast<int64_t>(blocks) * t / threads_);
+      const auto end = static_cast<uint32_t>(static_cast<int64_t>(blocks) * (t + 1) / threads_);
+      shares_[t].range.store(pack(begin, end), std::memory_order_relaxed);
+    }
     generation_.fetch_add(1, std::memory_order_release);
   }
   wake_.notify_all();
-  run_blocks();
+  run_blocks(0);
   if (!spin_until([this] { return pending_.load(std::memory_order_acquire) == 0; })) {
     std::unique_lock<std::mutex> lock(mutex_);
     done_.wait(lock, [this] { return pending_.load(std::memory_order_acquire) == 0; });
@@ -108,7 +149,7 @@ void ThreadPool::dispatch(int blocks, Job job, void* ctx) {
   if (error) std::rethrow_exception(error);
 }
 
-void ThreadPool::work() {
+void ThreadPool::work(int thread) {
   uint64_t seen = 0;
   for (;;) {
     spin_until([&] { return generation_.load(std::memory_order_acquire) != seen; });
@@ -118,7 +159,7 @@ void ThreadPool::work() {
       if (stop_) return;
       seen = generation_.load(std::memory_order_acquire);
     }
-    run_blocks();
+    run_blocks(thread);
     if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
       std::lock_guard<std::mutex> lock(mutex_);
       done_.notify_one();

@@ -1,11 +1,14 @@
 #pragma once
 // A fixed team of worker threads for the step loop's parallel passes.
 //
-// run(blocks, fn) calls fn(b) for every block b in [0, blocks): the threads
-// (the calling one among them) claim the blocks in turn from a shared
-// counter, so a thread that drew the lighter blocks takes more of them (a
-// fixed split of ~20 uneven contact blocks left one thread idle for a tenth
-// of the pass). What a block computes must depend only on the block,
+// run(blocks, fn) calls fn(b) for every block b in [0, blocks): thread t of
+// T (the caller being thread 0) owns the contiguous share
+// [t·blocks/T, (t+1)·blocks/T) and runs it from the front; a thread done
+// with its own share takes blocks from the back of the others'. The shares
+// keep each thread on the same particles pass after pass (their data stays
+// in that core's cache), and the stealing evens out uneven blocks (a fixed
+// split of ~20 contact blocks left one thread idle for a tenth of the pass).
+// What a block computes must depend only on the block,
 // never on which thread runs it; callers that sum keep one partial per block
 // and add the partials in block order, so every result is the same for any
 // thread count (and the same as with no pool at all).
@@ -20,6 +23,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <type_traits>
@@ -47,8 +51,17 @@ class ThreadPool {
  private:
   using Job = void (*)(void*, int);
   void dispatch(int blocks, Job job, void* ctx);
-  void work();
-  void run_blocks();
+  void work(int thread);
+  void run_blocks(int thread);
+  bool take_front(int share, int& block);
+  bool take_back(int share, int& block);
+
+  // The blocks [front, back) of a share not yet taken, packed in one word so
+  // that the owner (from the front) and a thief (from the back) claim with
+  // one compare-and-swap each. A cache line each: no false sharing.
+  struct alignas(64) Share {
+    std::atomic<uint64_t> range{0};
+  };
 
   const int threads_;
   std::vector<std::thread> workers_;
@@ -56,7 +69,7 @@ class ThreadPool {
   std::condition_variable wake_, done_;
   std::atomic<uint64_t> generation_{0};
   std::atomic<int> pending_{0};
-  std::atomic<int> next_block_{0};
+  std::unique_ptr<Share[]> shares_;
   bool stop_ = false;
   Job job_ = nullptr;
   void* ctx_ = nullptr;
