@@ -523,7 +523,7 @@ int cmd_bench_vs(int argc, char** argv) {
       ("out", po::value(&out), "prepare, copy: the specimen file to write")
       ("input", po::value(&input), "run, copy: the specimen file to read")
       ("steps", po::value(&steps)->default_value(-1), "run: timed steps (-1: the file's 'param steps')")
-      ("threads", po::value(&threads)->default_value(1), "run: threads (OpenMP)");
+      ("threads", po::value(&threads)->default_value(1), "run: engine threads (results are the same for any count)");
   po::options_description hidden;
   hidden.add_options()("action", po::value(&action));
   po::positional_options_description pos;
