@@ -63,11 +63,15 @@ struct LawTally {
 };
 
 // Where the particle–particle forces go. With one thread the law adds them
-// straight into the particle arrays (scatter). With more, each contact's
-// result is written to its own slot and the engine gathers them per particle
-// afterwards, adding each particle's contributions in contact order: the same
-// additions in the same order as the scatter, so the forces are bitwise the
-// same for every thread count.
+// straight into the particle arrays (scatter). With more, the contacts are
+// cut into fixed blocks run concurrently, and a particle's contributions
+// must still be added in contact order for the forces to keep their bits.
+// So the first block (in contact order) that touches a particle adds its
+// contributions straight in, that block's being the first ones; a later
+// block touching it writes the contribution to a slot instead, and the
+// engine adds the slots afterwards, in contact order. The same additions in
+// the same order as the one-thread scatter: forces are bitwise the same for
+// every thread count, and only the particles on a block's edge need a slot.
 template <int D>
 struct ForceSink {
   typename Dim<D>::Vec* f;
@@ -76,8 +80,12 @@ struct ForceSink {
 
 template <int D>
 struct ContactSlots {
-  typename Dim<D>::Vec* f = nullptr;   // per contact: force on i (−f on j); nullptr: scatter
-  typename Dim<D>::Ang* t = nullptr;   // per contact: torque on i at 2k, on j at 2k + 1
+  // Per contact: 0 when both particles take the force straight from this
+  // contact's block, else 4·(s + 1) + which, s the contact's slot and which
+  // bit 1 for i, bit 2 for j taking it through the slot. nullptr: all straight.
+  const int* late = nullptr;
+  typename Dim<D>::Vec* f = nullptr;  // per slot: force on i (−f on j)
+  typename Dim<D>::Ang* t = nullptr;  // per slot: torque on i at 2s, on j at 2s + 1
 };
 
 template <int D>
@@ -95,24 +103,37 @@ struct ContactBatch {
 
   // Contact k (pair i, j) pushes i with f and j with −f and twists them by ti and tj.
   void emit(int k, int i, int j, const Vec& f, const Ang& ti, const Ang& tj) const {
-    if (slots.f) {
-      slots.f[k] = f;
-      slots.t[2 * k] = ti;
-      slots.t[2 * k + 1] = tj;
-    } else {
+    const int late = slots.late ? slots.late[k] : 0;
+    if (late == 0) {
       sink.f[i] += f;
       sink.f[j] -= f;
       sink.t[i] += ti;
+      sink.t[j] += tj;
+      return;
+    }
+    const int s = (late >> 2) - 1;
+    slots.f[s] = f;
+    if (late & 1) {
+      slots.t[2 * s] = ti;
+    } else {
+      sink.f[i] += f;
+      sink.t[i] += ti;
+    }
+    if (late & 2) {
+      slots.t[2 * s + 1] = tj;
+    } else {
+      sink.f[j] -= f;
       sink.t[j] += tj;
     }
   }
   // Contact k carries no force this step (its slot would hold last step's).
   void emit_none(int k) const {
-    if (slots.f) {
-      slots.f[k] = Vec::Zero();
-      slots.t[2 * k] = Dim<D>::ang_zero();
-      slots.t[2 * k + 1] = Dim<D>::ang_zero();
-    }
+    const int late = slots.late ? slots.late[k] : 0;
+    if (late == 0) return;
+    const int s = (late >> 2) - 1;
+    slots.f[s] = Vec::Zero();
+    slots.t[2 * s] = Dim<D>::ang_zero();
+    slots.t[2 * s + 1] = Dim<D>::ang_zero();
   }
 };
 

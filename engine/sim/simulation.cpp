@@ -406,38 +406,65 @@ void Simulation<D>::set_threads(int threads) {
   gather_stale_ = true;
 }
 
+// Which contributions go through a slot (see ContactSlots): those of a
+// particle in any block after the first block touching it. Blocks are
+// numbered across the laws in contact order, as contact_forces runs them.
 template <int D>
 void Simulation<D>::build_gather_index() {
   const int n = p_.size();
+  int contacts = 0;
+  for (const LawSlot& s : laws_) contacts += s.contacts.size();
+  first_block_.assign(n, -1);
+  slot_late_.assign(contacts, 0);
   gather_start_.assign(n + 1, 0);
-  for (const LawSlot& s : laws_)
-    for (const Pair& pr : s.contacts.pairs) {
-      ++gather_start_[pr.i + 1];
-      ++gather_start_[pr.j + 1];
-    }
-  for (int i = 0; i < n; ++i) gather_start_[i + 1] += gather_start_[i];
-  gather_entry_.resize(gather_start_[n]);
-  std::vector<int> next(gather_start_.begin(), gather_start_.end() - 1);  // at rebuilds only
-  // Slots in increasing order, so each particle's entries are in contact order.
+  int slots = 0, block_base = 0;
   for (size_t k = 0; k < laws_.size(); ++k) {
     const std::vector<Pair>& pairs = laws_[k].contacts.pairs;
     for (size_t c = 0; c < pairs.size(); ++c) {
-      const int slot = slot_offset_[k] + static_cast<int>(c);
-      gather_entry_[next[pairs[c].i]++] = 2 * slot;
-      gather_entry_[next[pairs[c].j]++] = 2 * slot + 1;
+      const int block = block_base + static_cast<int>(c) / kContactBlock;
+      int which = 0;
+      for (int role = 0; role < 2; ++role) {
+        const int q = role == 0 ? pairs[c].i : pairs[c].j;
+        if (first_block_[q] < 0) first_block_[q] = block;
+        if (first_block_[q] != block) {
+          which |= 1 << role;
+          ++gather_start_[q + 1];
+        }
+      }
+      if (which) slot_late_[slot_offset_[k] + c] = 4 * (++slots) + which;
+    }
+    block_base += blocks_of(static_cast<int>(pairs.size()), kContactBlock);
+  }
+  for (int i = 0; i < n; ++i) gather_start_[i + 1] += gather_start_[i];
+  gather_entry_.resize(gather_start_[n]);
+  std::vector<int> next(gather_start_.begin(), gather_start_.end() - 1);  // at rebuilds only
+  // Contacts in increasing order, so each particle's entries are in contact order.
+  for (size_t k = 0; k < laws_.size(); ++k) {
+    const std::vector<Pair>& pairs = laws_[k].contacts.pairs;
+    for (size_t c = 0; c < pairs.size(); ++c) {
+      const int late = slot_late_[slot_offset_[k] + c];
+      const int slot = (late >> 2) - 1;
+      if (late & 1) gather_entry_[next[pairs[c].i]++] = 2 * slot;
+      if (late & 2) gather_entry_[next[pairs[c].j]++] = 2 * slot + 1;
     }
   }
+  slot_f_.resize(slots);
+  slot_t_.resize(2 * static_cast<size_t>(slots));
   gather_stale_ = false;
 }
 
+// Adds the slots to the sums the first blocks left in the particles.
 template <int D>
 void Simulation<D>::gather_forces() {
   const Vec* sf = slot_f_.data();
   const Ang* st = slot_t_.data();
   particle_pass([&](int i, BlockSums&) {
-    Vec f = Vec::Zero();
-    Ang t = T::ang_zero();
-    for (int e = gather_start_[i]; e < gather_start_[i + 1]; ++e) {
+    const int end = gather_start_[i + 1];
+    int e = gather_start_[i];
+    if (e == end) return;
+    Vec f = p_.f[i];
+    Ang t = p_.t[i];
+    for (; e < end; ++e) {
       const int entry = gather_entry_[e];
       // −1·F is exact, and a + (−b) is a − b: the scatter's own arithmetic.
       f += (1.0 - 2.0 * (entry & 1)) * sf[entry >> 1];
@@ -450,23 +477,20 @@ void Simulation<D>::gather_forces() {
 
 template <int D>
 void Simulation<D>::contact_forces(LawTally& tally) {
-  int slots = 0, blocks = 0;
+  int blocks = 0, contacts = 0;
   slot_offset_.resize(laws_.size());
   for (size_t k = 0; k < laws_.size(); ++k) {
-    slot_offset_[k] = slots;
-    slots += laws_[k].contacts.size();
+    slot_offset_[k] = contacts;
+    contacts += laws_[k].contacts.size();
     blocks += blocks_of(laws_[k].contacts.size(), kContactBlock);
   }
-  // One block leaves nothing to share: the scatter, which gives the same bits.
+  // One block leaves nothing to share: the plain scatter, which gives the same bits.
   const bool gather = pool_ != nullptr && blocks > 1;
-  if (gather) {
-    slot_f_.resize(slots);
-    slot_t_.resize(2 * static_cast<size_t>(slots));
-    if (gather_stale_ || static_cast<int>(gather_start_.size()) != p_.size() + 1) build_gather_index();
-  } else {
-    std::fill(p_.f.begin(), p_.f.end(), Vec::Zero());
-    std::fill(p_.t.begin(), p_.t.end(), T::ang_zero());
-  }
+  if (gather && (gather_stale_ || static_cast<int>(gather_start_.size()) != p_.size() + 1 ||
+                 static_cast<int>(slot_late_.size()) != contacts))
+    build_gather_index();
+  std::fill(p_.f.begin(), p_.f.end(), Vec::Zero());
+  std::fill(p_.t.begin(), p_.t.end(), T::ang_zero());
   block_tally_.assign(blocks, LawTally{});
   const ForceSink<D> sink{p_.f.data(), p_.t.data()};
   int first_block = 0;
@@ -475,8 +499,9 @@ void Simulation<D>::contact_forces(LawTally& tally) {
     const int n = s.contacts.size();
     ContactSlots<D> out;
     if (gather) {
-      out.f = slot_f_.data() + slot_offset_[k];
-      out.t = slot_t_.data() + 2 * static_cast<size_t>(slot_offset_[k]);
+      out.late = slot_late_.data() + slot_offset_[k];
+      out.f = slot_f_.data();
+      out.t = slot_t_.data();
     }
     LawTally* tallies = block_tally_.data() + first_block;
     const int nb = blocks_of(n, kContactBlock);

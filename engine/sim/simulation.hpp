@@ -238,14 +238,16 @@ class Simulation {
   std::vector<int> order_, rank_;
   mutable std::vector<int> index_by_id_;  // rebuilt by index_of when stale
 
-  // Parallel passes (threads_ > 1): per-contact force slots of every law's
-  // contacts back to back (law k's start at slot_offset_[k]), and per
-  // particle the slots to add, in order (entry 2·slot + role, role 1 for j).
+  // Parallel passes (threads_ > 1; see ContactSlots): every law's contacts
+  // back to back (law k's start at slot_offset_[k]), each one's slot code
+  // (slot_late_), the slots, the first contact block touching each particle,
+  // and per particle the slots to add, in order (entry 2·slot + role, role 1
+  // for j).
   int threads_ = 1;
   std::unique_ptr<ThreadPool> pool_;
   std::vector<Vec> slot_f_;
   std::vector<Ang> slot_t_;
-  std::vector<int> slot_offset_;
+  std::vector<int> slot_offset_, slot_late_, first_block_;
   std::vector<int> gather_start_, gather_entry_;
   bool gather_stale_ = true;
   std::vector<LawTally> block_tally_;

@@ -66,12 +66,19 @@ std::vector<std::pair<int, int>> brute_force_pairs(const std::vector<typename Di
 // order (so a sort really moves particles), crushed between a clamped bottom
 // layer "bottom" at rest and a top layer "top" pushed down at 0.5 m/s: bonds
 // break and frictional contacts slide within a few hundred steps. A small
-// Verlet tolerance makes for many rebuilds.
+// Verlet tolerance makes for many rebuilds. With two_laws every third
+// particle is of a second, stiffer rock, and the pairs of the two rocks have
+// a law of their own: three laws, each with its own contact list.
 template <int D>
-void bonded_crush(Simulation<D>& sim, std::array<int, 3> cells_per_axis, uint64_t seed = 7) {
+void bonded_crush(Simulation<D>& sim, std::array<int, 3> cells_per_axis, uint64_t seed = 7, bool two_laws = false) {
   using Vec = typename Dim<D>::Vec;
   const double r0 = 1e-3;
   sim.add_material(cimne("rock", 2600, 1e7, 5e6, 3e6, 40.0, 60.0, 0.5, 0.1));
+  if (two_laws) {
+    sim.add_material(cimne("stiff_rock", 2700, 2e7, 1e7, 6e6, 50.0, 70.0, 0.6, 0.1));
+    sim.set_interaction(0, 1, "cimne_bonded",
+                        {{"knc", 1.5e7}, {"knt", 7e6}, {"kt", 4e6}, {"rn", 45.0}, {"rt", 65.0}, {"mu", 0.55}, {"xi", 0.1}});
+  }
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> jitter(-0.03 * r0, 0.03 * r0);
   std::uniform_real_distribution<double> size(0.97 * r0, 1.0 * r0);
@@ -87,7 +94,7 @@ void bonded_crush(Simulation<D>& sim, std::array<int, 3> cells_per_axis, uint64_
     x[0] = 2 * r0 * a + jitter(rng);
     x[D - 1] = 2 * r0 * c + jitter(rng);
     if constexpr (D == 3) x[1] = 2 * r0 * b + jitter(rng);
-    const int i = sim.add_particle(x, size(rng), 0);
+    const int i = sim.add_particle(x, size(rng), two_laws && sim.particles().size() % 3 == 2 ? 1 : 0);
     if (c == 0) bottom.push_back(i);
     if (c == nc - 1) top.push_back(i);
   }

@@ -3,10 +3,13 @@
 // rebuild, runs on 1, 2 and 3 threads, and every particle array, the
 // energies, the step statistics and the wall and group forces must agree to
 // the bit. One thread scatters the forces straight into the particles; more
-// threads write per-contact slots and gather them per particle: two code
-// paths, so the test compares the gather with an independent reference. The
-// specimens span several blocks of the parallel passes (2048 particles,
-// 4096 contacts), so blocks really go to different threads.
+// threads scatter only from the first contact block touching a particle and
+// pass the later blocks' contributions through slots, gathered afterwards:
+// two code paths, so the test compares the gather with an independent
+// reference. The specimens span several blocks of the parallel passes (2048
+// particles, 4096 contacts), so blocks really go to different threads; a
+// second case spreads the contacts over three laws, whose blocks are
+// numbered across the laws.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -27,10 +30,10 @@ bool same_bits(const V& a, const V& b) {
 }
 
 template <int D>
-void build(Simulation<D>& sim, int threads) {
+void build(Simulation<D>& sim, int threads, bool two_laws) {
   using Vec = typename Dim<D>::Vec;
   sim.set_threads(threads);
-  test::bonded_crush(sim, D == 2 ? std::array<int, 3>{60, 1, 40} : std::array<int, 3>{16, 12, 14});
+  test::bonded_crush(sim, D == 2 ? std::array<int, 3>{60, 1, 40} : std::array<int, 3>{16, 12, 14}, 7, two_laws);
   Vec side = Vec::Zero();
   side[0] = -0.98e-3;  // the left column overlaps it by up to ~5 % of r
   sim.add_wall(side, Vec::UnitX(), Vec::Zero(), "side");
@@ -42,19 +45,25 @@ void build(Simulation<D>& sim, int threads) {
 }
 
 template <int D>
-void same_bits_for_any_thread_count(int64_t steps) {
+void same_bits_for_any_thread_count(int64_t steps, bool two_laws = false) {
   Simulation<D> one;
-  build(one, 1);
+  build(one, 1, two_laws);
   one.step(steps);
   ASSERT_GT(one.particles().size(), 2048);
-  ASSERT_GT(one.contacts(0).size(), 4096);
+  int contacts = 0;
+  for (int k = 0; k < one.law_count(); ++k) contacts += one.contacts(k).size();
+  ASSERT_GT(contacts, 4096);
+  if (two_laws) {
+    ASSERT_EQ(one.law_count(), 3);
+    for (int k = 0; k < 3; ++k) ASSERT_GT(one.contacts(k).size(), 100) << "law " << k;
+  }
   ASSERT_GT(one.stats().broken_tension + one.stats().broken_shear, 0) << "no bond broke: the test sees too little";
   ASSERT_GT(one.stats().rebuilds, 5);
   ASSERT_GT(one.stats().wall_contacts, 0);
   for (int threads : {2, 3}) {
     SCOPED_TRACE(testing::Message() << threads << " threads");
     Simulation<D> many;
-    build(many, threads);
+    build(many, threads, two_laws);
     EXPECT_EQ(many.threads(), threads);
     many.step(steps);
     const auto& a = one.particles();
@@ -66,7 +75,8 @@ void same_bits_for_any_thread_count(int64_t steps) {
     EXPECT_TRUE(same_bits(a.q, b.q));
     EXPECT_TRUE(same_bits(a.f, b.f));
     EXPECT_TRUE(same_bits(a.t, b.t));
-    EXPECT_TRUE(same_bits(one.contacts(0).history, many.contacts(0).history));
+    for (int k = 0; k < one.law_count(); ++k)
+      EXPECT_TRUE(same_bits(one.contacts(k).history, many.contacts(k).history)) << "law " << k;
     EXPECT_TRUE(same_bits(one.energy(), many.energy()));
     EXPECT_TRUE(same_bits(one.stats(), many.stats()));
     EXPECT_TRUE(same_bits(one.walls()[0].force, many.walls()[0].force));
@@ -77,6 +87,8 @@ void same_bits_for_any_thread_count(int64_t steps) {
 
 TEST(Parallel, SameBitsForAnyThreadCount2D) { same_bits_for_any_thread_count<2>(800); }
 TEST(Parallel, SameBitsForAnyThreadCount3D) { same_bits_for_any_thread_count<3>(1200); }
+TEST(Parallel, SameBitsForAnyThreadCountThreeLaws2D) { same_bits_for_any_thread_count<2>(800, true); }
+TEST(Parallel, SameBitsForAnyThreadCountThreeLaws3D) { same_bits_for_any_thread_count<3>(1200, true); }
 
 TEST(Parallel, ThreadsBelowOneAreRefused) {
   Simulation<3> sim;
