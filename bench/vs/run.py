@@ -23,6 +23,8 @@ import subprocess
 import sys
 import time
 
+import specimen  # bench/vs/specimen.py (this script's folder is on sys.path)
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 ALL_CODES = ["demlab", "demlab2", "liggghts", "yade"]
@@ -42,29 +44,7 @@ def say(msg):
 
 
 def read_specimen(path):
-    spec = {"param": {}, "info": {}, "x": [], "r": [], "bonds": [], "path": path}
-    with open(path) as f:
-        lines = [ln for ln in f.read().split("\n") if ln and not ln.startswith("#")]
-    if not lines or lines[0] != "format demlab-vs-1":
-        die("%s: not a demlab bench --vs specimen file (no 'format demlab-vs-1')" % path)
-    it = iter(lines[1:])
-    for ln in it:
-        f = ln.split()
-        if f[0] == "problem":
-            spec["problem"] = f[1]
-        elif f[0] in ("param", "info"):
-            spec[f[0]][f[1]] = float(f[2])
-        elif f[0] == "particles":
-            for _ in range(int(f[1])):
-                x, y, z, r = map(float, next(it).split())
-                spec["x"].append((x, y, z))
-                spec["r"].append(r)
-        elif f[0] == "bonds":
-            for _ in range(int(f[1])):
-                spec["bonds"].append(tuple(map(int, next(it).split())))
-        else:
-            die("%s: unknown line '%s'" % (path, ln))
-    return spec
+    return specimen.read_specimen(path, die)
 
 
 # ------------------------------------------------------------------ LIGGGHTS inputs
@@ -211,7 +191,7 @@ def make_runners(args, spec, out):
                 if os.path.exists(res):
                     os.remove(res)
                 run_cmd([exe, "-j1", "-n", "-x", os.path.join(HERE, "yade_bench.py")],
-                        {"OMP_NUM_THREADS": "1", "YADE_VS_INPUT": spec["path"], "YADE_VS_STEPS": str(steps),
+                        {"OMP_NUM_THREADS": "1", "PYTHONPATH": HERE, "YADE_VS_INPUT": spec["path"], "YADE_VS_STEPS": str(steps),
                          "YADE_VS_OUT": res}, log, args.timeout)
                 if not os.path.exists(res):
                     raise RuntimeError("YADE wrote no result (%s); log %s" % (res, log))

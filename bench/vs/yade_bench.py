@@ -1,7 +1,7 @@
 # bench/vs/yade_bench.py: problems (a) and (b) of the side-by-side benchmark
 # in YADE, from the specimen file demlab wrote (bench/vs/README.md).
 #
-#   YADE_VS_INPUT=packing.txt YADE_VS_STEPS=20000 YADE_VS_OUT=r.json yade -j1 -n -x bench/vs/yade_bench.py
+#   PYTHONPATH=bench/vs YADE_VS_INPUT=packing.txt YADE_VS_STEPS=20000 YADE_VS_OUT=r.json yade -j1 -n -x bench/vs/yade_bench.py
 #
 # Prints and writes one JSON object: seconds of the timed steps only (after
 # two untimed warm-up steps), particle-steps per second, and the physics
@@ -36,47 +36,26 @@ import time
 from yade import utils
 from yade.wrapper import *  # noqa: F401,F403 (engines, materials)
 
+# bench/vs/specimen.py, shared with run.py. YADE runs this script in its own
+# globals (no __file__ of ours, and not its folder on sys.path), so the folder
+# comes in PYTHONPATH (run.py sets it).
+try:
+    from specimen import read_specimen  # noqa: E402
+except ImportError:
+    sys.stderr.write("yade_bench.py: error: cannot import specimen.py: run with PYTHONPATH=bench/vs\n")
+    sys.exit(2)
+
 
 def fail(msg):
     sys.stderr.write("yade_bench.py: error: " + msg + "\n")
     sys.exit(2)
 
 
-def read_specimen(path):
-    try:
-        lines = open(path).read().split("\n")
-    except OSError as e:
-        fail("cannot read the specimen file '%s': %s" % (path, e))
-    spec = {"param": {}, "info": {}, "x": [], "r": [], "bonds": []}
-    it = (ln for ln in lines if ln and not ln.startswith("#"))
-    first = next(it, "")
-    if first != "format demlab-vs-1":
-        fail("%s: expected 'format demlab-vs-1' first, got '%s'" % (path, first))
-    for ln in it:
-        f = ln.split()
-        if f[0] == "problem":
-            spec["problem"] = f[1]
-        elif f[0] in ("param", "info"):
-            spec[f[0]][f[1]] = float(f[2])
-        elif f[0] == "particles":
-            for _ in range(int(f[1])):
-                x, y, z, r = map(float, next(it).split())
-                spec["x"].append((x, y, z))
-                spec["r"].append(r)
-        elif f[0] == "bonds":
-            for _ in range(int(f[1])):
-                i, j = map(int, next(it).split())
-                spec["bonds"].append((i, j))
-        else:
-            fail("%s: unknown line '%s'" % (path, ln))
-    return spec
-
-
 inp = os.environ.get("YADE_VS_INPUT")
 out = os.environ.get("YADE_VS_OUT")
 if not inp:
     fail("YADE_VS_INPUT (the specimen file) is not set")
-spec = read_specimen(inp)
+spec = read_specimen(inp, fail)
 P = spec["param"]
 steps = int(os.environ.get("YADE_VS_STEPS", "0")) or int(P["steps"])
 kn, kt, mu, rho = P["kn"], P["kt"], P["mu"], P["density"]
