@@ -6,7 +6,9 @@
 #include <unistd.h>
 
 #include <boost/program_options.hpp>
+#include <atomic>
 #include <csignal>
+#include <ctime>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -312,11 +314,22 @@ int cmd_run(int argc, char** argv) {
   const auto t0 = Clock::now();
   // SIGINT or SIGTERM stops a protocol at its next Lua instruction count or
   // after the current 1000 steps (the run file is then written, marked
-  // incomplete); a second one kills.
+  // incomplete); a second one kills, if it comes at least half a second after
+  // the first. Sooner, it is the same request delivered twice: `timeout` and
+  // batch schedulers signal both the process and its process group, and a
+  // run killed by that echo would end with no run file and no message.
   lua::interrupt_requested() = false;
+  static std::atomic<int64_t> first_signal_ns{0};
   auto on_signal = [](int sig) {
-    lua::interrupt_signal() = sig;
-    if (lua::interrupt_requested().exchange(true)) std::_Exit(128 + sig);
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);  // async-signal-safe
+    const int64_t ns = static_cast<int64_t>(now.tv_sec) * 1000000000 + now.tv_nsec;
+    if (!lua::interrupt_requested().exchange(true)) {
+      lua::interrupt_signal() = sig;
+      first_signal_ns = ns;
+      return;
+    }
+    if (ns - first_signal_ns >= 500000000) std::_Exit(128 + sig);
   };
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
