@@ -85,6 +85,8 @@ void dump_state(const Simulation<D>& sim, const std::string& path) {
   std::fclose(f);
 }
 
+constexpr int64_t kBenchSample = 100;  // steps per step() call, and between the samples of the contact count
+
 // Times `steps` steps after `warmup` untimed ones (the first Verlet build and
 // the bond set-up belong to the specimen, not to the stepping).
 template <int D>
@@ -100,15 +102,19 @@ CaseResult time_steps(Simulation<D>& sim, const char* name, const CaseOptions& o
   res.setup_seconds = setup_s;
   const int64_t rebuilds0 = sim.stats().rebuilds;
   double contact_sum = 0.0;
+  int64_t samples = 0;
   const auto t0 = Clock::now();
-  for (int64_t s = 0; s < steps; ++s) {
-    sim.step(1);
+  // In calls of kBenchSample steps, as a protocol steps: a call computes its
+  // instantaneous values (energies, unbalanced force) on its last step only.
+  for (int64_t s = 0; s < steps; s += kBenchSample) {
+    sim.step(std::min(kBenchSample, steps - s));
     contact_sum += static_cast<double>(sim.stats().contacts);
+    ++samples;
   }
   res.wall_seconds = seconds_since(t0);
   res.particle_steps_per_s = static_cast<double>(res.particles) * static_cast<double>(steps) / res.wall_seconds;
   res.contacts = sim.stats().contacts;
-  res.mean_contacts = steps > 0 ? contact_sum / static_cast<double>(steps) : 0.0;
+  res.mean_contacts = samples > 0 ? contact_sum / static_cast<double>(samples) : 0.0;
   res.bonds = sim.stats().bonds_intact;
   res.rebuilds = sim.stats().rebuilds - rebuilds0;
   res.bytes_per_particle = (rss_bytes() - rss0) / std::max(1, res.particles);

@@ -432,9 +432,13 @@ nlohmann::ordered_json run_packing(const VsSpecimen& s, int64_t steps, int threa
   const int64_t tail_from = steps - steps / 10;
   const auto t0 = Clock::now();
   // Sampled every 100 steps, as the peers sample it (a Python call per step
-  // would slow YADE down).
-  for (int64_t k = 1; k <= steps; ++k) {
-    sim.step(1);
+  // would slow YADE down), and stepped as sampled: a step() call computes
+  // its instantaneous values (energies, unbalanced force) on its last step
+  // only, as LIGGGHTS computes its thermo output on output steps.
+  for (int64_t k = 0; k < steps;) {
+    const int64_t n = std::min<int64_t>(100 - k % 100, steps - k);
+    sim.step(n);
+    k += n;
     if (k > tail_from && k % 100 == 0) {
       lid_tail += sim.walls()[lid].force.z();
       ++tail_n;
@@ -474,9 +478,11 @@ nlohmann::ordered_json run_block(const VsSpecimen& s, int64_t steps, int threads
   double peak = -INFINITY;
   int64_t peak_step = 0;
   const auto t0 = Clock::now();
-  for (int64_t k = 1; k <= steps; ++k) {
-    sim.step(1);
-    if (k % 20 != 0) continue;  // sampled every 20 steps, as in YADE
+  for (int64_t k = 0; k < steps;) {
+    const int64_t n = std::min<int64_t>(20 - k % 20, steps - k);  // sampled every 20 steps, as in YADE
+    sim.step(n);
+    k += n;
+    if (k % 20 != 0) continue;
     const double f = sim.walls()[top].force.z();
     if (f > peak) {
       peak = f;

@@ -36,13 +36,15 @@ struct PlaneWall {
   std::string name;
 };
 
-// Sums each batch adds to; the engine zeroes them every step.
+// Sums each batch adds to; the engine zeroes them every step. The two
+// instantaneous sums are only needed on a batch marked `instant` (see
+// ContactBatch); the works are needed on every step.
 struct LawTally {
-  double elastic_energy = 0.0;     // stored in springs and bonds now [J]
+  double elastic_energy = 0.0;     // stored in springs and bonds now [J] (instant batches)
   double friction_work = 0.0;      // dissipated by Coulomb slip this step [J]
   double damping_work = 0.0;       // dissipated by contact dashpots this step [J]
   double broken_bond_energy = 0.0; // elastic energy released by bonds failing this step [J]
-  double force_sum = 0.0;          // Σ ‖F‖ over active contacts [N]
+  double force_sum = 0.0;          // Σ ‖F‖ over active contacts [N] (instant batches)
   int64_t active = 0;              // contacts carrying force
   int64_t bonds_intact = 0;
   int64_t broke_tension = 0;       // bonds failed this step in tension (R_n)
@@ -100,6 +102,11 @@ struct ContactBatch {
   ForceSink<D> sink;
   LawTally* tally;
   ContactSlots<D> slots = {};
+  // Whether the instantaneous sums (elastic energy, Σ‖F‖) are wanted. They
+  // are read only after the last step of a Simulation::step(n) call, so the
+  // engine asks for them on that step alone; the law may skip them on the
+  // others (their root is a fifth of the bench contact loop's divider work).
+  bool instant = true;
 
   // Contact k (pair i, j) pushes i with f and j with −f and twists them by ti and tj.
   void emit(int k, int i, int j, const Vec& f, const Ang& ti, const Ang& tj) const {
@@ -149,6 +156,7 @@ struct WallBatch {
   typename Dim<D>::Vec* wall_force;  // per wall: force on the wall
   double* wall_work;                 // per wall: work done on the particles
   LawTally* tally;
+  bool instant = true;               // as in ContactBatch
 };
 
 // What the thermal and wear module (engine/thermal) needs from a contact,

@@ -483,7 +483,7 @@ void Simulation<D>::gather_forces() {
 }
 
 template <int D>
-void Simulation<D>::contact_forces(LawTally& tally) {
+void Simulation<D>::contact_forces(LawTally& tally, bool instant) {
   int blocks = 0, contacts = 0;
   slot_offset_.resize(laws_.size());
   for (size_t k = 0; k < laws_.size(); ++k) {
@@ -514,7 +514,7 @@ void Simulation<D>::contact_forces(LawTally& tally) {
     const int nb = blocks_of(n, kContactBlock);
     parallel_blocks(nb, [&](int blk) {
       ContactBatch<D> b{&p_, s.contacts.pairs.data(), s.contacts.history.data(), blk * kContactBlock,
-                        std::min(n, (blk + 1) * kContactBlock), dt_, sink, tallies + blk, out};
+                        std::min(n, (blk + 1) * kContactBlock), dt_, sink, tallies + blk, out, instant};
       s.law->compute(b);
     });
     first_block += nb;
@@ -524,18 +524,18 @@ void Simulation<D>::contact_forces(LawTally& tally) {
 }
 
 template <int D>
-void Simulation<D>::compute_forces(LawTally& tally) {
+void Simulation<D>::compute_forces(LawTally& tally, bool instant) {
   for (PlaneWall<D>& w : walls_) w.force.setZero();
   wall_force_.assign(walls_.size(), Vec::Zero());
   wall_work_.assign(walls_.size(), 0.0);
-  contact_forces(tally);
+  contact_forces(tally, instant);
   const int64_t pp_active = tally.active;
   // Walls touch few particles: one serial pass, after the particle contacts
   // as the scatter order has it.
   const ForceSink<D> sink{p_.f.data(), p_.t.data()};
   for (LawSlot& s : laws_) {
     WallBatch<D> b{&p_, walls_.data(), s.wall_contacts.pairs.data(), s.wall_contacts.history.data(),
-                   s.wall_contacts.size(), dt_, sink, wall_force_.data(), wall_work_.data(), &tally};
+                   s.wall_contacts.size(), dt_, sink, wall_force_.data(), wall_work_.data(), &tally, instant};
     s.law->compute_walls(b);
   }
   stats_.contacts = pp_active;
@@ -549,7 +549,7 @@ void Simulation<D>::compute_forces(LawTally& tally) {
     g.force.setZero();
     for (int i : g.members) g.force += p_.f[i];
   }
-  stats_.mean_contact_force = tally.active > 0 ? tally.force_sum / tally.active : 0.0;
+  if (instant) stats_.mean_contact_force = tally.active > 0 ? tally.force_sum / tally.active : 0.0;
   // Gravity is added, and the unbalanced force measured, in the first lines
   // of integrate(): one pass over the particles fewer per step.
 }
@@ -564,7 +564,7 @@ void Simulation<D>::set_unbalanced_ratio(double mean_resultant) {
 }
 
 template <int D>
-void Simulation<D>::integrate(const LawTally& tally) {
+void Simulation<D>::integrate(const LawTally& tally, bool instant) {
   const double dt = dt_;
   const GlobalDamping dmp = damping_;
   // Inlined into the block loop: as a call per particle (GCC's choice for a
@@ -573,15 +573,17 @@ void Simulation<D>::integrate(const LawTally& tally) {
   particle_pass([&](int i, BlockSums& sum) DEMLAB_ALWAYS_INLINE {
     if (!p_.is_fixed(i)) {
       p_.f[i] += p_.m[i] * gravity_;
-      sum.resultant += p_.f[i].norm();
+      if (instant) sum.resultant += p_.f[i].norm();
       ++sum.n_free;
     }
     Vec& v = p_.v[i];
     Ang& w = p_.w[i];
     if (p_.is_fixed(i)) {
       sum.clamp -= p_.f[i].dot(v) * dt;  // the constraint cancels the contact force
-      sum.ke_t += 0.5 * p_.m[i] * v.squaredNorm();
-      sum.ke_r += 0.5 * p_.inertia[i] * T::ang_norm2(w);
+      if (instant) {
+        sum.ke_t += 0.5 * p_.m[i] * v.squaredNorm();
+        sum.ke_r += 0.5 * p_.inertia[i] * T::ang_norm2(w);
+      }
     } else {
       // eq. 3, 5–8: central differences; velocities live at half steps.
       Vec fd = Vec::Zero();
@@ -593,7 +595,7 @@ void Simulation<D>::integrate(const LawTally& tally) {
       const Vec v_new = v + dt * p_.inv_m[i] * (p_.f[i] + fd);
       const Vec v_mid = 0.5 * (v + v_new);
       sum.damp -= fd.dot(v_mid) * dt;
-      sum.ke_t += 0.5 * p_.m[i] * v_mid.squaredNorm();
+      if (instant) sum.ke_t += 0.5 * p_.m[i] * v_mid.squaredNorm();
       sum.grav += p_.m[i] * gravity_.dot(v_new) * dt;
       v = v_new;
     }
@@ -613,7 +615,7 @@ void Simulation<D>::integrate(const LawTally& tally) {
         const Ang w_new = w + dt * p_.inv_inertia[i] * (p_.t[i] + td);
         const Ang w_mid = 0.5 * (w + w_new);
         sum.damp -= T::ang_dot(td, w_mid) * dt;
-        sum.ke_r += 0.5 * p_.inertia[i] * T::ang_norm2(w_mid);
+        if (instant) sum.ke_r += 0.5 * p_.inertia[i] * T::ang_norm2(w_mid);
         w = w_new;
       }
       T::advance(p_.q[i], w, dt);
@@ -660,12 +662,14 @@ void Simulation<D>::integrate(const LawTally& tally) {
                      n_bad > 1 ? cat(" (", n_bad, " particles in this step)") : std::string(),
                      "; the run diverged (time step ", dt, " s against a critical ", critical_time_step_unchecked(),
                      " s; check the stiffnesses and Δt)");
-  set_unbalanced_ratio(n_free > 0 ? resultant / n_free : 0.0);
   for (size_t w = 0; w < walls_.size(); ++w) walls_[w].point += dt * walls_[w].velocity;
   max_disp2_ = max_d2;
-  energy_.kinetic_translation = ke_t;
-  energy_.kinetic_rotation = ke_r;
-  energy_.elastic = tally.elastic_energy;
+  if (instant) {
+    set_unbalanced_ratio(n_free > 0 ? resultant / n_free : 0.0);
+    energy_.kinetic_translation = ke_t;
+    energy_.kinetic_rotation = ke_r;
+    energy_.elastic = tally.elastic_energy;
+  }
   energy_.damping_global += damp;
   energy_.damping_contact += tally.damping_work;
   energy_.friction += tally.friction_work;
@@ -679,14 +683,18 @@ void Simulation<D>::step(int64_t n) {
   ensure_valid();
   if (thermal_) thermal_prepare();
   for (int64_t s = 0; s < n; ++s) {
+    // The instantaneous values (kinetic and elastic energy, mean contact
+    // force, unbalanced ratio) can only be read after the call's last step,
+    // so only that step computes them; works are summed on every step.
+    const bool instant = s + 1 == n;
     if (needs_rebuild()) rebuild_contacts();
     LawTally tally;
-    compute_forces(tally);
+    compute_forces(tally, instant);
     stats_.bonds_intact = tally.bonds_intact;
     stats_.broken_tension += tally.broke_tension;
     stats_.broken_shear += tally.broke_shear;
     if (thermal_ && steps_ % thermal_->settings().every == 0) thermal_->update(thermal_view());
-    integrate(tally);
+    integrate(tally, instant);
     ++steps_;
     time_ += dt_;
     if (thermal_ && !thermal_->worn_out().empty()) remove_worn_out();

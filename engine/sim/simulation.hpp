@@ -58,6 +58,9 @@ struct StepStats {
   int64_t bonds_intact = 0;
   int64_t broken_tension = 0; // bonds failed since the start, by mode
   int64_t broken_shear = 0;
+  // These two, like Energy's kinetic and elastic parts, are those of the last
+  // step of the last step(n) call (the only step whose values can be read,
+  // so the only one that computes them).
   double mean_contact_force = 0.0;  // [N]
   double unbalanced_ratio = 0.0;    // mean |ΣF| on free particles / mean contact force
   int64_t rebuilds = 0;             // Verlet list rebuilds since the start
@@ -182,12 +185,12 @@ class Simulation {
 
   void ensure_valid();
   bool needs_rebuild() const;
-  void compute_forces(LawTally& tally);
-  void contact_forces(LawTally& tally);
+  void compute_forces(LawTally& tally, bool instant);
+  void contact_forces(LawTally& tally, bool instant);
   void build_gather_index();
   void gather_forces();
   void set_unbalanced_ratio(double mean_resultant);
-  void integrate(const LawTally& tally);  // throws SimulationError at the first non-finite value
+  void integrate(const LawTally& tally, bool instant);  // throws SimulationError at the first non-finite value
   std::string non_finite_state(int i) const;  // "force, velocity, ..." of particle i; "" if all finite
   template <class F>
   void parallel_blocks(int blocks, F&& fn);

@@ -61,6 +61,7 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
   // adding the local at the end gives the same bits.
   LawTally tally;
   const double dt = b.dt;
+  const bool instant = b.instant;
   for (int k = b.begin; k < b.end; ++k) {
     const int i = b.pairs[k].i, j = b.pairs[k].j;
     double* h = b.history + static_cast<size_t>(k) * kHist;
@@ -145,8 +146,10 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
     const double fnd = c_damp * vrn;
     const Vec f = (fn + fnd) * n + ft;
     tally.damping_work += fnd * vrn * dt;
-    tally.elastic_energy += fn * fn * half_inv_kn + ft.squaredNorm() * half_inv_kt_;
-    tally.force_sum += std::sqrt(fn * fn + ft.squaredNorm());
+    if (instant) {
+      tally.elastic_energy += fn * fn * half_inv_kn + ft.squaredNorm() * half_inv_kt_;
+      tally.force_sum += std::sqrt(fn * fn + ft.squaredNorm());
+    }
     ++tally.active;
     const Vec f_off = f - central * n;  // the central part has no arm
     b.emit(k, i, j, f, T::cross(arm_i, f_off), -T::cross(arm_j, f_off));
@@ -181,8 +184,10 @@ void CimneBonded<D>::compute_walls(WallBatch<D>& b) const {
     const double fnd = c_damp * vrn;
     const Vec f = (fn + fnd) * n + spring;
     tally.damping_work += fnd * vrn * b.dt;
-    tally.elastic_energy += fn * fn * half_inv_knc_ + spring.squaredNorm() * half_inv_kt_;
-    tally.force_sum += std::sqrt(fn * fn + spring.squaredNorm());
+    if (b.instant) {
+      tally.elastic_energy += fn * fn * half_inv_knc_ + spring.squaredNorm() * half_inv_kt_;
+      tally.force_sum += std::sqrt(fn * fn + spring.squaredNorm());
+    }
     ++tally.active;
     b.sink.f[i] += f;
     b.sink.t[i] += T::cross(arm_i, f);

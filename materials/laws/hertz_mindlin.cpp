@@ -87,10 +87,12 @@ void HertzMindlin<D>::compute(ContactBatch<D>& b) const {
     const double r_eff = p.r[i] * p.r[j] / (p.r[i] + p.r[j]);
     const double m_eff = p.m[i] * p.m[j] / (p.m[i] + p.m[j]);
     const HertzForce<D> c = hertz<D>(delta, n, vr, r_eff, m_eff, e_star_, g_star_, beta_, mu_, b.dt, h);
-    b.tally->elastic_energy += c.energy;
     b.tally->damping_work += c.damping_power * b.dt;
     b.tally->friction_work += c.friction_work;
-    b.tally->force_sum += c.f.norm();
+    if (b.instant) {
+      b.tally->elastic_energy += c.energy;
+      b.tally->force_sum += c.f.norm();
+    }
     ++b.tally->active;
     b.emit(k, i, j, c.f, T::cross(arm_i, c.f), -T::cross(arm_j, c.f));
   }
@@ -114,10 +116,12 @@ void HertzMindlin<D>::compute_walls(WallBatch<D>& b) const {
     const Vec arm_i = (p.r[i] - 0.5 * delta) * n;
     const Vec vr = wall.velocity - (p.v[i] + T::cross(p.w[i], arm_i));
     const HertzForce<D> c = hertz<D>(delta, n, vr, p.r[i], p.m[i], e_star_wall_, g_star_wall_, beta_, mu_, b.dt, h);
-    b.tally->elastic_energy += c.energy;
     b.tally->damping_work += c.damping_power * b.dt;
     b.tally->friction_work += c.friction_work;
-    b.tally->force_sum += c.f.norm();
+    if (b.instant) {
+      b.tally->elastic_energy += c.energy;
+      b.tally->force_sum += c.f.norm();
+    }
     ++b.tally->active;
     b.sink.f[i] += c.f;
     b.sink.t[i] += T::cross(arm_i, c.f);
