@@ -106,6 +106,9 @@ class ProgressLine {
 }  // namespace
 
 int cmd_run(int argc, char** argv) {
+  // A protocol's print() lines reach a log file (a batch job's output) as
+  // they are printed, not when a 4 KiB buffer fills or the run ends.
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   po::options_description opts("demlab run PROTOCOL.lua [options]\n\nRuns a lab protocol (Lua) and writes an HDF5 run file.\nOptions");
   std::vector<std::string> sets;
   std::string material, out, vtk, protocol, checkpoint_every, checkpoint_file, restart;
@@ -333,6 +336,14 @@ int cmd_run(int argc, char** argv) {
   };
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  // Installed until the run file is written and reported: the echo of the
+  // first signal can arrive after the protocol has already stopped.
+  struct DefaultSignalsOnReturn {
+    ~DefaultSignalsOnReturn() {
+      std::signal(SIGINT, SIG_DFL);
+      std::signal(SIGTERM, SIG_DFL);
+    }
+  } restore_signals;
   // A failure names the last checkpoint written, the state to go back to
   // (e.g. after a divergence, with a smaller time step or another material).
   auto with_checkpoint = [&ctx](const std::string& msg) {
@@ -363,8 +374,6 @@ int cmd_run(int argc, char** argv) {
     if (!ck || !ck->replaying()) std::cerr << "demlab run: error: " << rec.text["error"] << "\n";
     code = 1;
   }
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
   // A restart that failed before it reached its checkpoint leaves the files as they were.
   if (ck && ck->replaying()) {
     std::cerr << "demlab run: cannot restart from checkpoint '" << restart << "': " << failure << "\n";

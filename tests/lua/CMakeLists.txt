@@ -113,7 +113,7 @@ endforeach()
 demlab_expect(sandbox_allowed lua 0 "sandbox ok" "${BIN}|run|${SB}/allowed.lua|--out|${OUT}/sandbox_allowed.h5")
 demlab_expect(sandbox_unsafe_lua lua 0 "unsafe ok" "${BIN}|run|${SB}/unsafe_ok.lua|--unsafe-lua|--out|${OUT}/sandbox_unsafe.h5")
 demlab_expect(sandbox_sigint_runaway lua 1 "interrupted \\(SIGINT\\).*marked incomplete"
-  "timeout|-s|INT|--preserve-status|4|${BIN}|run|${SB}/runaway.lua|--out|${OUT}/sandbox_runaway.h5"
+  "sh|${SB}/interrupt_when_looping.sh|${OUT}/sandbox_runaway.log|${BIN}|run|${SB}/runaway.lua|--out|${OUT}/sandbox_runaway.h5"
   "${CHECK_INCOMPLETE}runaway.h5|--set|file=${OUT}/sandbox_runaway.h5")
 
 # Bad --set values: each named with its value and what was expected, before any work.
