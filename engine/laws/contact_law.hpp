@@ -144,21 +144,33 @@ struct ContactBatch {
   }
 };
 
+// One particle–wall contact's outcome this step. The law writes it; the
+// engine then adds the contacts up in contact order (force and torque on the
+// particle, reaction and work on the wall, the tallies), so the wall
+// contacts can be computed in parallel blocks and still give the bits of
+// one serial pass.
+template <int D>
+struct WallContactResult {
+  typename Dim<D>::Vec f;  // force on the particle [N]; the wall takes −f
+  typename Dim<D>::Ang t;  // torque on the particle [N m]
+  double friction_work;    // dissipated by Coulomb slip this step [J]
+  double damping_work;     // dissipated by the dashpot this step [J]
+  double elastic_energy;   // stored now [J] (instant batches)
+  double force_norm;       // ‖F‖ [N] (instant batches)
+  bool active;             // carries force; when false the rest is not read
+};
+
 template <int D>
 struct WallBatch {
   const ParticleStore<D>* p;
   const PlaneWall<D>* walls;
   const WallPair* pairs;
   double* history;  // stride = law.wall_history_size()
-  int n;
+  int begin, end;   // the range of this call (one block of wall contacts)
   double dt;
-  ForceSink<D> sink;
-  typename Dim<D>::Vec* wall_force;  // per wall: force on the wall
-  double* wall_work;                 // per wall: work done on the particles
-  LawTally* tally;
-  bool instant = true;               // as in ContactBatch
+  WallContactResult<D>* out;  // entry k for contact k
+  bool instant = true;        // as in ContactBatch
 };
-
 // What the thermal and wear module (engine/thermal) needs from a contact,
 // read after the force pass by ContactLaw::sample(): the law owns the contact
 // geometry and the friction state, so it recomputes them from the positions,

@@ -21,6 +21,7 @@ namespace {
 // same for any number of threads.
 constexpr int kContactBlock = 4096;
 constexpr int kParticleBlock = 2048;
+constexpr int kWallBlock = 1024;  // wall contacts are few: smaller blocks, so that they too are shared
 
 int blocks_of(int n, int block) { return (n + block - 1) / block; }
 
@@ -484,43 +485,91 @@ void Simulation<D>::gather_forces() {
 
 template <int D>
 void Simulation<D>::contact_forces(LawTally& tally, bool instant) {
-  int blocks = 0, contacts = 0;
+  int blocks = 0, contacts = 0, wall_contacts = 0;
   slot_offset_.resize(laws_.size());
+  wall_offset_.resize(laws_.size());
   for (size_t k = 0; k < laws_.size(); ++k) {
     slot_offset_[k] = contacts;
     contacts += laws_[k].contacts.size();
     blocks += blocks_of(laws_[k].contacts.size(), kContactBlock);
+    wall_offset_[k] = wall_contacts;
+    wall_contacts += laws_[k].wall_contacts.size();
   }
   // One block leaves nothing to share: the plain scatter, which gives the same bits.
   const bool gather = pool_ != nullptr && blocks > 1;
   if (gather && (gather_stale_ || static_cast<int>(gather_start_.size()) != p_.size() + 1 ||
                  static_cast<int>(slot_late_.size()) != contacts))
     build_gather_index();
-  std::fill(p_.f.begin(), p_.f.end(), Vec::Zero());
-  std::fill(p_.t.begin(), p_.t.end(), T::ang_zero());
+  parallel_blocks(blocks_of(p_.size(), kParticleBlock), [&](int blk) {
+    const int begin = blk * kParticleBlock, end = std::min(p_.size(), begin + kParticleBlock);
+    std::fill(p_.f.begin() + begin, p_.f.begin() + end, Vec::Zero());
+    std::fill(p_.t.begin() + begin, p_.t.begin() + end, T::ang_zero());
+  });
   block_tally_.assign(blocks, LawTally{});
-  const ForceSink<D> sink{p_.f.data(), p_.t.data()};
-  int first_block = 0;
+  wall_out_.resize(wall_contacts);
+  // Every law's contact blocks, then every law's wall blocks, in one
+  // dispatch: the wall contacts only read the state, and their results are
+  // added after the particle contacts' (add_wall_results).
+  jobs_.clear();
+  for (size_t k = 0, first_block = 0; k < laws_.size(); ++k) {
+    const int n = laws_[k].contacts.size();
+    for (int b = 0; b < blocks_of(n, kContactBlock); ++b)
+      jobs_.push_back({static_cast<int>(k), static_cast<int>(first_block++), b * kContactBlock,
+                       std::min(n, (b + 1) * kContactBlock)});
+  }
   for (size_t k = 0; k < laws_.size(); ++k) {
-    LawSlot& s = laws_[k];
-    const int n = s.contacts.size();
+    const int n = laws_[k].wall_contacts.size();
+    for (int b = 0; b < blocks_of(n, kWallBlock); ++b)
+      jobs_.push_back({static_cast<int>(k), -1, b * kWallBlock, std::min(n, (b + 1) * kWallBlock)});
+  }
+  const ForceSink<D> sink{p_.f.data(), p_.t.data()};
+  parallel_blocks(static_cast<int>(jobs_.size()), [&](int job) {
+    const ContactJob& c = jobs_[job];
+    LawSlot& s = laws_[c.law];
+    if (c.tally < 0) {
+      WallBatch<D> b{&p_, walls_.data(), s.wall_contacts.pairs.data(), s.wall_contacts.history.data(), c.begin, c.end,
+                     dt_, wall_out_.data() + wall_offset_[c.law], instant};
+      s.law->compute_walls(b);
+      return;
+    }
     ContactSlots<D> out;
     if (gather) {
-      out.late = slot_late_.data() + slot_offset_[k];
+      out.late = slot_late_.data() + slot_offset_[c.law];
       out.f = slot_f_.data();
       out.t = slot_t_.data();
     }
-    LawTally* tallies = block_tally_.data() + first_block;
-    const int nb = blocks_of(n, kContactBlock);
-    parallel_blocks(nb, [&](int blk) {
-      ContactBatch<D> b{&p_, s.contacts.pairs.data(), s.contacts.history.data(), blk * kContactBlock,
-                        std::min(n, (blk + 1) * kContactBlock), dt_, sink, tallies + blk, out, instant};
-      s.law->compute(b);
-    });
-    first_block += nb;
-  }
+    ContactBatch<D> b{&p_, s.contacts.pairs.data(), s.contacts.history.data(), c.begin, c.end, dt_, sink,
+                      &block_tally_[c.tally], out, instant};
+    s.law->compute(b);
+  });
   for (const LawTally& t : block_tally_) tally += t;
   if (gather) gather_forces();
+}
+
+// The wall contacts' results, added in contact order after the particle
+// contacts' forces: the additions of one serial pass, whatever the threads.
+template <int D>
+void Simulation<D>::add_wall_results(LawTally& tally, bool instant) {
+  for (size_t k = 0; k < laws_.size(); ++k) {
+    const ContactList<WallPair>& list = laws_[k].wall_contacts;
+    const WallContactResult<D>* out = wall_out_.data() + wall_offset_[k];
+    for (int c = 0; c < list.size(); ++c) {
+      const WallContactResult<D>& o = out[c];
+      if (!o.active) continue;
+      const int i = list.pairs[c].i, w = list.pairs[c].wall;
+      p_.f[i] += o.f;
+      p_.t[i] += o.t;
+      wall_force_[w] -= o.f;
+      wall_work_[w] += o.f.dot(walls_[w].velocity) * dt_;
+      tally.friction_work += o.friction_work;
+      tally.damping_work += o.damping_work;
+      if (instant) {
+        tally.elastic_energy += o.elastic_energy;
+        tally.force_sum += o.force_norm;
+      }
+      ++tally.active;
+    }
+  }
 }
 
 template <int D>
@@ -530,14 +579,7 @@ void Simulation<D>::compute_forces(LawTally& tally, bool instant) {
   wall_work_.assign(walls_.size(), 0.0);
   contact_forces(tally, instant);
   const int64_t pp_active = tally.active;
-  // Walls touch few particles: one serial pass, after the particle contacts
-  // as the scatter order has it.
-  const ForceSink<D> sink{p_.f.data(), p_.t.data()};
-  for (LawSlot& s : laws_) {
-    WallBatch<D> b{&p_, walls_.data(), s.wall_contacts.pairs.data(), s.wall_contacts.history.data(),
-                   s.wall_contacts.size(), dt_, sink, wall_force_.data(), wall_work_.data(), &tally, instant};
-    s.law->compute_walls(b);
-  }
+  add_wall_results(tally, instant);
   stats_.contacts = pp_active;
   stats_.wall_contacts = tally.active - pp_active;
   for (size_t w = 0; w < walls_.size(); ++w) {

@@ -187,6 +187,7 @@ class Simulation {
   bool needs_rebuild() const;
   void compute_forces(LawTally& tally, bool instant);
   void contact_forces(LawTally& tally, bool instant);
+  void add_wall_results(LawTally& tally, bool instant);
   void build_gather_index();
   void gather_forces();
   void set_unbalanced_ratio(double mean_resultant);
@@ -254,6 +255,15 @@ class Simulation {
   std::vector<int> gather_start_, gather_entry_;
   bool gather_stale_ = true;
   std::vector<LawTally> block_tally_;
+  // The contact pass's blocks: law `law`'s contacts [begin, end), tallied in
+  // block_tally_[tally], or with tally −1 its wall contacts [begin, end),
+  // whose results go to wall_out_ (law k's from wall_offset_[k]).
+  struct ContactJob {
+    int law, tally, begin, end;
+  };
+  std::vector<ContactJob> jobs_;
+  std::vector<WallContactResult<D>> wall_out_;
+  std::vector<int> wall_offset_;
   struct BlockSums {
     double ke_t = 0, ke_r = 0, damp = 0, grav = 0, clamp = 0, max_d2 = 0, resultant = 0;
     int n_free = 0;

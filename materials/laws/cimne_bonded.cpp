@@ -162,14 +162,15 @@ void CimneBonded<D>::compute_walls(WallBatch<D>& b) const {
   using T = Dim<D>;
   using Vec = typename T::Vec;
   const ParticleStore<D>& p = *b.p;
-  LawTally& tally = *b.tally;
-  for (int k = 0; k < b.n; ++k) {
-    const int i = b.pairs[k].i, wi = b.pairs[k].wall;
-    const PlaneWall<D>& wall = b.walls[wi];
+  for (int k = b.begin; k < b.end; ++k) {
+    const int i = b.pairs[k].i;
+    const PlaneWall<D>& wall = b.walls[b.pairs[k].wall];
     double* h = b.history + static_cast<size_t>(k) * D;
+    WallContactResult<D>& out = b.out[k];
     const double gap = (p.x[i] - wall.point).dot(wall.normal) - p.r[i];
     if (gap > 0.0) {
       for (int c = 0; c < D; ++c) h[c] = 0.0;
+      out.active = false;
       continue;
     }
     const Vec n = -wall.normal;  // from the particle to the wall
@@ -178,21 +179,18 @@ void CimneBonded<D>::compute_walls(WallBatch<D>& b) const {
     const double vrn = vr.dot(n);
     const double fn = knc_ * gap;
     Vec spring = Eigen::Map<const Vec>(h);
-    tally.friction_work += friction_update<D>(spring, n, vr - vrn * n, kt_, b.dt, mu_ * std::abs(fn));
+    out.friction_work = friction_update<D>(spring, n, vr - vrn * n, kt_, b.dt, mu_ * std::abs(fn));
     for (int c = 0; c < D; ++c) h[c] = spring[c];
     const double c_damp = xi_ * 2.0 * std::sqrt(p.m[i] * knc_);  // the wall has infinite mass
     const double fnd = c_damp * vrn;
-    const Vec f = (fn + fnd) * n + spring;
-    tally.damping_work += fnd * vrn * b.dt;
+    out.f = (fn + fnd) * n + spring;
+    out.t = T::cross(arm_i, out.f);
+    out.damping_work = fnd * vrn * b.dt;
     if (b.instant) {
-      tally.elastic_energy += fn * fn * half_inv_knc_ + spring.squaredNorm() * half_inv_kt_;
-      tally.force_sum += std::sqrt(fn * fn + spring.squaredNorm());
+      out.elastic_energy = fn * fn * half_inv_knc_ + spring.squaredNorm() * half_inv_kt_;
+      out.force_norm = std::sqrt(fn * fn + spring.squaredNorm());
     }
-    ++tally.active;
-    b.sink.f[i] += f;
-    b.sink.t[i] += T::cross(arm_i, f);
-    b.wall_force[wi] -= f;
-    b.wall_work[wi] += f.dot(wall.velocity) * b.dt;
+    out.active = true;
   }
 }
 

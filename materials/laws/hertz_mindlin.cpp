@@ -103,30 +103,30 @@ void HertzMindlin<D>::compute_walls(WallBatch<D>& b) const {
   using T = Dim<D>;
   using Vec = typename T::Vec;
   const ParticleStore<D>& p = *b.p;
-  for (int k = 0; k < b.n; ++k) {
-    const int i = b.pairs[k].i, wi = b.pairs[k].wall;
-    const PlaneWall<D>& wall = b.walls[wi];
+  for (int k = b.begin; k < b.end; ++k) {
+    const int i = b.pairs[k].i;
+    const PlaneWall<D>& wall = b.walls[b.pairs[k].wall];
     double* h = b.history + static_cast<size_t>(k) * D;
+    WallContactResult<D>& out = b.out[k];
     const double delta = p.r[i] - (p.x[i] - wall.point).dot(wall.normal);
     if (delta <= 0.0) {
       for (int c = 0; c < D; ++c) h[c] = 0.0;
+      out.active = false;
       continue;
     }
     const Vec n = -wall.normal;
     const Vec arm_i = (p.r[i] - 0.5 * delta) * n;
     const Vec vr = wall.velocity - (p.v[i] + T::cross(p.w[i], arm_i));
     const HertzForce<D> c = hertz<D>(delta, n, vr, p.r[i], p.m[i], e_star_wall_, g_star_wall_, beta_, mu_, b.dt, h);
-    b.tally->damping_work += c.damping_power * b.dt;
-    b.tally->friction_work += c.friction_work;
+    out.f = c.f;
+    out.t = T::cross(arm_i, c.f);
+    out.friction_work = c.friction_work;
+    out.damping_work = c.damping_power * b.dt;
     if (b.instant) {
-      b.tally->elastic_energy += c.energy;
-      b.tally->force_sum += c.f.norm();
+      out.elastic_energy = c.energy;
+      out.force_norm = c.f.norm();
     }
-    ++b.tally->active;
-    b.sink.f[i] += c.f;
-    b.sink.t[i] += T::cross(arm_i, c.f);
-    b.wall_force[wi] -= c.f;
-    b.wall_work[wi] += c.f.dot(wall.velocity) * b.dt;
+    out.active = true;
   }
 }
 
