@@ -21,7 +21,7 @@ namespace {
 // same for any number of threads.
 constexpr int kContactBlock = 4096;
 constexpr int kParticleBlock = 2048;
-constexpr int kWallBlock = 1024;  // wall contacts are few: smaller blocks, so that they too are shared
+constexpr int kWallBlock = 256;  // wall contacts are few: smaller blocks, so that they too are shared
 
 int blocks_of(int n, int block) { return (n + block - 1) / block; }
 

@@ -12,6 +12,8 @@
 // numbered across the laws.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cstring>
 
 #include "engine/sim/simulation.hpp"
@@ -37,6 +39,12 @@ void build(Simulation<D>& sim, int threads, bool two_laws) {
   Vec side = Vec::Zero();
   side[0] = -0.98e-3;  // the left column overlaps it by up to ~5 % of r
   sim.add_wall(side, Vec::UnitX(), Vec::Zero(), "side");
+  // And a floor under the bottom layer: in 3D, with the side, more wall
+  // contacts than one block of them (256), so that wall blocks are shared too.
+  Vec floor = Vec::Zero(), up = Vec::Zero();
+  floor[D - 1] = -0.98e-3;
+  up[D - 1] = 1.0;
+  sim.add_wall(floor, up, Vec::Zero(), "floor");
   Vec g = Vec::Zero();
   g[D - 1] = -9.81;
   sim.set_gravity(g);
@@ -60,6 +68,11 @@ void same_bits_for_any_thread_count(int64_t steps, bool two_laws = false) {
   ASSERT_GT(one.stats().broken_tension + one.stats().broken_shear, 0) << "no bond broke: the test sees too little";
   ASSERT_GT(one.stats().rebuilds, 5);
   ASSERT_GT(one.stats().wall_contacts, 0);
+  if (D == 3 && !two_laws) {  // wall contacts for two blocks of them (256 each; 2D and three laws: one)
+    int largest = 0;
+    for (int k = 0; k < one.law_count(); ++k) largest = std::max(largest, one.wall_contacts(k).size());
+    ASSERT_GT(largest, 256);
+  }
   for (int threads : {2, 3}) {
     SCOPED_TRACE(testing::Message() << threads << " threads");
     Simulation<D> many;
@@ -79,7 +92,10 @@ void same_bits_for_any_thread_count(int64_t steps, bool two_laws = false) {
       EXPECT_TRUE(same_bits(one.contacts(k).history, many.contacts(k).history)) << "law " << k;
     EXPECT_TRUE(same_bits(one.energy(), many.energy()));
     EXPECT_TRUE(same_bits(one.stats(), many.stats()));
-    EXPECT_TRUE(same_bits(one.walls()[0].force, many.walls()[0].force));
+    for (size_t w = 0; w < one.walls().size(); ++w) {
+      EXPECT_TRUE(same_bits(one.walls()[w].force, many.walls()[w].force)) << one.walls()[w].name;
+      EXPECT_TRUE(same_bits(one.walls()[w].work, many.walls()[w].work)) << one.walls()[w].name;
+    }
     for (size_t g = 0; g < one.groups().size(); ++g)
       EXPECT_TRUE(same_bits(one.groups()[g].force, many.groups()[g].force)) << one.groups()[g].name;
   }
