@@ -351,5 +351,40 @@ TEST(LawTheory, EachBadParameterIsNamed) {
   }
 }
 
+// --- contact onset: the exact gap decides ---
+
+// Two CIMNE particles at rest at centre distance 2r + g along x: the pair
+// carries force exactly when the gap of eq. 43, (d − r) − r, is not
+// positive, and then F = K_nc·gap along the line of centres. Gaps from far
+// apart to barely apart, touching and barely overlapping: the engine tells
+// most non-touching candidates apart on |d|² with a margin, and this checks
+// that the margin never decides a pair the gap would decide otherwise.
+template <int D>
+void onset_at_exact_gap() {
+  using Vec = typename Dim<D>::Vec;
+  const double r = 0.01, knc = 1e7;
+  for (double g : {1e-5, 1e-9, 1e-13, 1e-15, 3.5e-18, 0.0, -3.5e-18, -1e-15, -1e-13, -1e-9, -1e-5}) {
+    SCOPED_TRACE(testing::Message() << "D = " << D << ", g = " << g);
+    Simulation<D> sim;
+    const int mat = sim.add_material(test::cimne("m", kDensity, knc, knc / 2, knc / 3, 0.0, 0.0, 0.5, 0.1));
+    Vec x1 = Vec::Zero();
+    x1[0] = 2 * r + g;
+    sim.add_particle(Vec::Zero(), r, mat);
+    sim.add_particle(x1, r, mat);
+    sim.set_skin(1e-3);
+    sim.step(1);
+    const double gap = (x1[0] - r) - r;  // eq. 43 with |d| = x1 exactly
+    ASSERT_EQ(sim.contacts(0).size(), 1);
+    EXPECT_EQ(sim.stats().contacts, gap <= 0.0 ? 1 : 0);
+    EXPECT_EQ(sim.particles().f[0][0], gap <= 0.0 ? knc * gap : 0.0);  // force on i: negative pushes it away
+    EXPECT_EQ(sim.particles().f[1][0], gap <= 0.0 ? -knc * gap : 0.0);
+  }
+}
+
+TEST(LawTheory, CimneContactOnsetAtTheExactGap) {
+  onset_at_exact_gap<2>();
+  onset_at_exact_gap<3>();
+}
+
 }  // namespace
 }  // namespace demlab
