@@ -523,7 +523,7 @@ void Simulation<D>::contact_forces(LawTally& tally, bool instant) {
       jobs_.push_back({static_cast<int>(k), -1, b * kWallBlock, std::min(n, (b + 1) * kWallBlock)});
   }
   const ForceSink<D> sink{p_.f.data(), p_.t.data()};
-  parallel_blocks(static_cast<int>(jobs_.size()), [&](int job) {
+  auto run_job = [&](int job) {
     const ContactJob& c = jobs_[job];
     LawSlot& s = laws_[c.law];
     if (c.tally < 0) {
@@ -541,7 +541,15 @@ void Simulation<D>::contact_forces(LawTally& tally, bool instant) {
     ContactBatch<D> b{&p_, s.contacts.pairs.data(), s.contacts.history.data(), c.begin, c.end, dt_, sink,
                       &block_tally_[c.tally], out, instant};
     s.law->compute(b);
-  });
+  };
+  // A single block of particle contacts (a small specimen) is not worth a
+  // dispatch for its few wall contacts: a dispatch per step cost the small
+  // lab runs more than the walls gave back.
+  if (gather) {
+    parallel_blocks(static_cast<int>(jobs_.size()), run_job);
+  } else {
+    for (int job = 0; job < static_cast<int>(jobs_.size()); ++job) run_job(job);
+  }
   for (const LawTally& t : block_tally_) tally += t;
   if (gather) gather_forces();
 }

@@ -6,12 +6,24 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <vector>
 
 #include "engine/sim/simulation.hpp"
 
 namespace demlab::test {
+
+// Bit-for-bit equality (of arrays of, or single, Eigen vectors, energies,
+// statistics): what runs that must be the same run are compared with.
+template <class V>
+bool same_bits(const std::vector<V>& a, const std::vector<V>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(V)) == 0;
+}
+template <class V>
+bool same_bits(const V& a, const V& b) {
+  return std::memcmp(&a, &b, sizeof(V)) == 0;
+}
 
 // A CIMNE material; unspecified keys take the given defaults.
 inline Material cimne(const std::string& name, double density, double knc, double knt, double kt, double rn,

@@ -14,22 +14,13 @@
 
 #include <algorithm>
 
-#include <cstring>
-
 #include "engine/sim/simulation.hpp"
 #include "tests/support/dem_test_support.hpp"
 
 namespace demlab {
 namespace {
 
-template <class V>
-bool same_bits(const std::vector<V>& a, const std::vector<V>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(V)) == 0;
-}
-template <class V>
-bool same_bits(const V& a, const V& b) {
-  return std::memcmp(&a, &b, sizeof(V)) == 0;
-}
+using test::same_bits;
 
 template <int D>
 void build(Simulation<D>& sim, int threads, bool two_laws) {

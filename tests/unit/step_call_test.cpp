@@ -7,7 +7,6 @@
 // over from an earlier step, breaks it.
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <random>
 
 #include "engine/sim/simulation.hpp"
@@ -16,14 +15,7 @@
 namespace demlab {
 namespace {
 
-template <class V>
-bool same_bits(const std::vector<V>& a, const std::vector<V>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(V)) == 0;
-}
-template <class V>
-bool same_bits(const V& a, const V& b) {
-  return std::memcmp(&a, &b, sizeof(V)) == 0;
-}
+using test::same_bits;
 
 // The CIMNE law: a bonded block crushed against a side wall under gravity
 // and local damping (bonds break, contacts slide, the lists are rebuilt).
