@@ -500,11 +500,19 @@ void Simulation<D>::contact_forces(LawTally& tally, bool instant) {
   if (gather && (gather_stale_ || static_cast<int>(gather_start_.size()) != p_.size() + 1 ||
                  static_cast<int>(slot_late_.size()) != contacts))
     build_gather_index();
-  parallel_blocks(blocks_of(p_.size(), kParticleBlock), [&](int blk) {
+  // Zeroed in parallel only when the contact pass is shared too (below): a
+  // small specimen is not worth a dispatch.
+  auto zero_block = [&](int blk) {
     const int begin = blk * kParticleBlock, end = std::min(p_.size(), begin + kParticleBlock);
     std::fill(p_.f.begin() + begin, p_.f.begin() + end, Vec::Zero());
     std::fill(p_.t.begin() + begin, p_.t.begin() + end, T::ang_zero());
-  });
+  };
+  const int particle_blocks = blocks_of(p_.size(), kParticleBlock);
+  if (gather) {
+    parallel_blocks(particle_blocks, zero_block);
+  } else {
+    for (int blk = 0; blk < particle_blocks; ++blk) zero_block(blk);
+  }
   block_tally_.assign(blocks, LawTally{});
   wall_out_.resize(wall_contacts);
   // Every law's contact blocks, then every law's wall blocks, in one
