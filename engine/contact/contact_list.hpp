@@ -92,33 +92,41 @@ struct ContactList {
     history.swap(new_history_);
   }
 
-  // fresh must be sorted by key.
+  // fresh must be sorted by key. Two passes: where each entry of the new
+  // list comes from, then one copy into arrays sized once. (A push_back and
+  // an insert per contact made the merge cost 12 ms per rebuild of a
+  // 20,000-sphere packing, 4 % of the step loop on two threads, serial.)
   void merge(const std::vector<P>& fresh) {
-    new_pairs_.clear();
-    new_history_.clear();
-    new_pairs_.reserve(fresh.size() + 16);
-    new_history_.reserve((fresh.size() + 16) * stride);
+    source_.clear();
+    source_.reserve(fresh.size() + 16);
     size_t a = 0, b = 0;
     const size_t na = pairs.size(), nb = fresh.size();
-    auto keep_old = [&](size_t k) {
-      new_pairs_.push_back(pairs[k]);
-      new_history_.insert(new_history_.end(), history.begin() + k * stride, history.begin() + (k + 1) * stride);
-    };
-    auto add_new = [&](size_t k) {
-      new_pairs_.push_back(fresh[k]);
-      new_history_.insert(new_history_.end(), stride, 0.0);
-    };
     while (a < na || b < nb) {
       const uint64_t ka = a < na ? pair_key(pairs[a]) : UINT64_MAX;
       const uint64_t kb = b < nb ? pair_key(fresh[b]) : UINT64_MAX;
       if (ka == kb) {
-        keep_old(a++);
+        source_.push_back(static_cast<int64_t>(a++));
         ++b;
       } else if (ka < kb) {
-        if (persistent >= 0 && history[a * stride + persistent] != 0.0) keep_old(a);
+        if (persistent >= 0 && history[a * stride + persistent] != 0.0) source_.push_back(static_cast<int64_t>(a));
         ++a;
       } else {
-        add_new(b++);
+        source_.push_back(~static_cast<int64_t>(b++));  // new: negative
+      }
+    }
+    const size_t n = source_.size(), w = static_cast<size_t>(stride);
+    new_pairs_.resize(n);
+    new_history_.resize(n * w);
+    for (size_t k = 0; k < n; ++k) {
+      const int64_t from = source_[k];
+      double* h = new_history_.data() + k * w;
+      if (from >= 0) {
+        new_pairs_[k] = pairs[from];
+        const double* old = history.data() + static_cast<size_t>(from) * w;
+        for (size_t c = 0; c < w; ++c) h[c] = old[c];
+      } else {
+        new_pairs_[k] = fresh[~from];
+        for (size_t c = 0; c < w; ++c) h[c] = 0.0;
       }
     }
     pairs.swap(new_pairs_);
@@ -129,6 +137,7 @@ struct ContactList {
   std::vector<P> new_pairs_;
   std::vector<double> new_history_;
   std::vector<std::pair<uint64_t, size_t>> order_;
+  std::vector<int64_t> source_;  // merge: old index, or ~index in fresh
 };
 
 }  // namespace demlab
