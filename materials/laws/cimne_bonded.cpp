@@ -69,7 +69,11 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
     const int i = b.pairs[k].i, j = b.pairs[k].j;
     double* h = b.history + static_cast<size_t>(k) * kHist;
     const auto apart = [&] {  // a Verlet candidate not touching: a third of a dense packing's list
-      for (int c = 0; c < D; ++c) h[kFt + c] = 0.0;  // friction spring forgets a lost contact
+      // The friction spring forgets a lost contact. A spring already zero
+      // (most candidates stay apart step after step) is not written again:
+      // its history line stays clean, with no write-back to memory.
+      for (int c = 0; c < D; ++c)
+        if (h[kFt + c] != 0.0) h[kFt + c] = 0.0;
       b.emit_none(k);
     };
     const Vec d = p.x[j] - p.x[i];
