@@ -414,73 +414,70 @@ void Simulation<D>::set_threads(int threads) {
   gather_stale_ = true;
 }
 
-// Which contributions go through a slot (see ContactSlots): those of a
-// particle in any block after the first block touching it. Blocks are
-// numbered across the laws in contact order, as contact_forces runs them.
+// What each particle adds to its force after the contact pass, in the order
+// of one serial pass, so that the sums keep their bits for any thread count:
+// first its contributions through slots (see ContactSlots), when the contact
+// blocks are shared (`gather`): those from any block after the first block
+// touching the particle, blocks numbered across the laws in contact order as
+// contact_forces runs them; then the results of its wall contacts, in
+// contact order. The integration adds them particle by particle, just before
+// it uses the force: no pass and no barrier of their own.
 template <int D>
-void Simulation<D>::build_gather_index() {
+void Simulation<D>::build_force_index(bool gather) {
   const int n = p_.size();
   int contacts = 0;
   for (const LawSlot& s : laws_) contacts += s.contacts.size();
-  first_block_.assign(n, -1);
-  slot_late_.assign(contacts, 0);
-  gather_start_.assign(n + 1, 0);
-  int slots = 0, block_base = 0;
-  for (size_t k = 0; k < laws_.size(); ++k) {
-    const std::vector<Pair>& pairs = laws_[k].contacts.pairs;
-    for (size_t c = 0; c < pairs.size(); ++c) {
-      const int block = block_base + static_cast<int>(c) / kContactBlock;
-      int which = 0;
-      for (int role = 0; role < 2; ++role) {
-        const int q = role == 0 ? pairs[c].i : pairs[c].j;
-        if (first_block_[q] < 0) first_block_[q] = block;
-        if (first_block_[q] != block) {
-          which |= 1 << role;
-          ++gather_start_[q + 1];
+  late_start_.assign(n + 1, 0);
+  slot_late_.assign(gather ? contacts : 0, 0);
+  int slots = 0;
+  if (gather) {
+    first_block_.assign(n, -1);
+    int block_base = 0;
+    for (size_t k = 0; k < laws_.size(); ++k) {
+      const std::vector<Pair>& pairs = laws_[k].contacts.pairs;
+      for (size_t c = 0; c < pairs.size(); ++c) {
+        const int block = block_base + static_cast<int>(c) / kContactBlock;
+        int which = 0;
+        for (int role = 0; role < 2; ++role) {
+          const int q = role == 0 ? pairs[c].i : pairs[c].j;
+          if (first_block_[q] < 0) first_block_[q] = block;
+          if (first_block_[q] != block) {
+            which |= 1 << role;
+            ++late_start_[q + 1];
+          }
         }
+        if (which) slot_late_[slot_offset_[k] + c] = 4 * (++slots) + which;
       }
-      if (which) slot_late_[slot_offset_[k] + c] = 4 * (++slots) + which;
+      block_base += blocks_of(static_cast<int>(pairs.size()), kContactBlock);
     }
-    block_base += blocks_of(static_cast<int>(pairs.size()), kContactBlock);
   }
-  for (int i = 0; i < n; ++i) gather_start_[i + 1] += gather_start_[i];
-  gather_entry_.resize(gather_start_[n]);
-  std::vector<int> next(gather_start_.begin(), gather_start_.end() - 1);  // at rebuilds only
-  // Contacts in increasing order, so each particle's entries are in contact order.
-  for (size_t k = 0; k < laws_.size(); ++k) {
-    const std::vector<Pair>& pairs = laws_[k].contacts.pairs;
-    for (size_t c = 0; c < pairs.size(); ++c) {
-      const int late = slot_late_[slot_offset_[k] + c];
-      const int slot = (late >> 2) - 1;
-      if (late & 1) gather_entry_[next[pairs[c].i]++] = 2 * slot;
-      if (late & 2) gather_entry_[next[pairs[c].j]++] = 2 * slot + 1;
+  for (const LawSlot& s : laws_)
+    for (const WallPair& w : s.wall_contacts.pairs) ++late_start_[w.i + 1];
+  for (int i = 0; i < n; ++i) late_start_[i + 1] += late_start_[i];
+  late_entry_.resize(late_start_[n]);
+  std::vector<int> next(late_start_.begin(), late_start_.end() - 1);  // at rebuilds only
+  // The slots, then the walls, each in contact order: so are each particle's entries.
+  if (gather) {
+    for (size_t k = 0; k < laws_.size(); ++k) {
+      const std::vector<Pair>& pairs = laws_[k].contacts.pairs;
+      for (size_t c = 0; c < pairs.size(); ++c) {
+        const int late = slot_late_[slot_offset_[k] + c];
+        const int slot = (late >> 2) - 1;
+        if (late & 1) late_entry_[next[pairs[c].i]++] = 2 * slot;
+        if (late & 2) late_entry_[next[pairs[c].j]++] = 2 * slot + 1;
+      }
     }
+  }
+  for (size_t k = 0; k < laws_.size(); ++k) {
+    const std::vector<WallPair>& pairs = laws_[k].wall_contacts.pairs;
+    for (size_t c = 0; c < pairs.size(); ++c) late_entry_[next[pairs[c].i]++] = ~(wall_offset_[k] + static_cast<int>(c));
   }
   slot_f_.resize(slots);
   slot_t_.resize(2 * static_cast<size_t>(slots));
+  index_gather_ = gather;
+  index_walls_ = 0;
+  for (const LawSlot& s : laws_) index_walls_ += s.wall_contacts.size();
   gather_stale_ = false;
-}
-
-// Adds the slots to the sums the first blocks left in the particles.
-template <int D>
-void Simulation<D>::gather_forces() {
-  const Vec* sf = slot_f_.data();
-  const Ang* st = slot_t_.data();
-  particle_pass([&](int i, BlockSums&) {
-    const int end = gather_start_[i + 1];
-    int e = gather_start_[i];
-    if (e == end) return;
-    Vec f = p_.f[i];
-    Ang t = p_.t[i];
-    for (; e < end; ++e) {
-      const int entry = gather_entry_[e];
-      // −1·F is exact, and a + (−b) is a − b: the scatter's own arithmetic.
-      f += (1.0 - 2.0 * (entry & 1)) * sf[entry >> 1];
-      t += st[entry];
-    }
-    p_.f[i] = f;
-    p_.t[i] = t;
-  });
 }
 
 template <int D>
@@ -497,9 +494,9 @@ void Simulation<D>::contact_forces(LawTally& tally, bool instant) {
   }
   // One block leaves nothing to share: the plain scatter, which gives the same bits.
   const bool gather = pool_ != nullptr && blocks > 1;
-  if (gather && (gather_stale_ || static_cast<int>(gather_start_.size()) != p_.size() + 1 ||
-                 static_cast<int>(slot_late_.size()) != contacts))
-    build_gather_index();
+  if (gather_stale_ || gather != index_gather_ || static_cast<int>(late_start_.size()) != p_.size() + 1 ||
+      (gather && static_cast<int>(slot_late_.size()) != contacts) || index_walls_ != wall_contacts)
+    build_force_index(gather);
   // Zeroed in parallel only when the contact pass is shared too (below): a
   // small specimen is not worth a dispatch.
   auto zero_block = [&](int blk) {
@@ -517,7 +514,7 @@ void Simulation<D>::contact_forces(LawTally& tally, bool instant) {
   wall_out_.resize(wall_contacts);
   // Every law's contact blocks, then every law's wall blocks, in one
   // dispatch: the wall contacts only read the state, and their results are
-  // added after the particle contacts' (add_wall_results).
+  // added after the particle contacts' (build_force_index).
   jobs_.clear();
   for (size_t k = 0, first_block = 0; k < laws_.size(); ++k) {
     const int n = laws_[k].contacts.size();
@@ -559,22 +556,20 @@ void Simulation<D>::contact_forces(LawTally& tally, bool instant) {
     for (int job = 0; job < static_cast<int>(jobs_.size()); ++job) run_job(job);
   }
   for (const LawTally& t : block_tally_) tally += t;
-  if (gather) gather_forces();
 }
 
-// The wall contacts' results, added in contact order after the particle
-// contacts' forces: the additions of one serial pass, whatever the threads.
+// The wall contacts' reactions, works and tallies, summed in contact order:
+// the additions of one serial pass, whatever the threads. (Their forces on
+// the particles are added by the integration, see build_force_index.)
 template <int D>
-void Simulation<D>::add_wall_results(LawTally& tally, bool instant) {
+void Simulation<D>::sum_wall_results(LawTally& tally, bool instant) {
   for (size_t k = 0; k < laws_.size(); ++k) {
     const ContactList<WallPair>& list = laws_[k].wall_contacts;
     const WallContactResult<D>* out = wall_out_.data() + wall_offset_[k];
     for (int c = 0; c < list.size(); ++c) {
       const WallContactResult<D>& o = out[c];
       if (!o.active) continue;
-      const int i = list.pairs[c].i, w = list.pairs[c].wall;
-      p_.f[i] += o.f;
-      p_.t[i] += o.t;
+      const int w = list.pairs[c].wall;
       wall_force_[w] -= o.f;
       wall_work_[w] += o.f.dot(walls_[w].velocity) * dt_;
       tally.friction_work += o.friction_work;
@@ -595,7 +590,7 @@ void Simulation<D>::compute_forces(LawTally& tally, bool instant) {
   wall_work_.assign(walls_.size(), 0.0);
   contact_forces(tally, instant);
   const int64_t pp_active = tally.active;
-  add_wall_results(tally, instant);
+  sum_wall_results(tally, instant);
   stats_.contacts = pp_active;
   stats_.wall_contacts = tally.active - pp_active;
   for (size_t w = 0; w < walls_.size(); ++w) {
@@ -603,13 +598,10 @@ void Simulation<D>::compute_forces(LawTally& tally, bool instant) {
     walls_[w].work += wall_work_[w];
     energy_.wall_work += wall_work_[w];
   }
-  for (ClampGroup<D>& g : groups_) {
-    g.force.setZero();
-    for (int i : g.members) g.force += p_.f[i];
-  }
   if (instant) stats_.mean_contact_force = tally.active > 0 ? tally.force_sum / tally.active : 0.0;
-  // Gravity is added, and the unbalanced force measured, in the first lines
-  // of integrate(): one pass over the particles fewer per step.
+  // The late additions (slots, walls) and gravity are added, the unbalanced
+  // force measured and the clamp groups' forces summed in integrate(): fewer
+  // passes over the particles per step.
 }
 
 // §4: the unbalanced force certifies equilibrium and quasi-static loading.
@@ -625,10 +617,31 @@ template <int D>
 void Simulation<D>::integrate(const LawTally& tally, bool instant) {
   const double dt = dt_;
   const GlobalDamping dmp = damping_;
+  const Vec* slot_f = slot_f_.data();
+  const Ang* slot_t = slot_t_.data();
+  const WallContactResult<D>* wall_out = wall_out_.data();
   // Inlined into the block loop: as a call per particle (GCC's choice for a
   // body this long) the pass cost 0.32 of the contact pass in the 2D bench
   // profile, against 0.19 inlined.
   particle_pass([&](int i, BlockSums& sum) DEMLAB_ALWAYS_INLINE {
+    if (int e = late_start_[i], end = late_start_[i + 1]; e < end) {
+      // The contact pass's late additions, in order (see build_force_index).
+      Vec f = p_.f[i];
+      Ang t = p_.t[i];
+      for (; e < end; ++e) {
+        const int entry = late_entry_[e];
+        if (entry >= 0) {
+          // −1·F is exact, and a + (−b) is a − b: the scatter's own arithmetic.
+          f += (1.0 - 2.0 * (entry & 1)) * slot_f[entry >> 1];
+          t += slot_t[entry];
+        } else if (const WallContactResult<D>& o = wall_out[~entry]; o.active) {
+          f += o.f;
+          t += o.t;
+        }
+      }
+      p_.f[i] = f;
+      p_.t[i] = t;
+    }
     if (!p_.is_fixed(i)) {
       p_.f[i] += p_.m[i] * gravity_;
       if (instant) sum.resultant += p_.f[i].norm();
@@ -696,6 +709,11 @@ void Simulation<D>::integrate(const LawTally& tally, bool instant) {
       ++sum.n_bad;
     }
   });
+  // Members are fixed: the pass added gravity to none of their forces.
+  for (ClampGroup<D>& g : groups_) {
+    g.force.setZero();
+    for (int i : g.members) g.force += p_.f[i];
+  }
   double ke_t = 0.0, ke_r = 0.0, damp = 0.0, grav = 0.0, clamp = 0.0, max_d2 = 0.0, resultant = 0.0;
   int first_bad = -1, n_bad = 0, n_free = 0;
   for (const BlockSums& sum : block_sums_) {

@@ -187,9 +187,8 @@ class Simulation {
   bool needs_rebuild() const;
   void compute_forces(LawTally& tally, bool instant);
   void contact_forces(LawTally& tally, bool instant);
-  void add_wall_results(LawTally& tally, bool instant);
-  void build_gather_index();
-  void gather_forces();
+  void sum_wall_results(LawTally& tally, bool instant);
+  void build_force_index(bool gather);
   void set_unbalanced_ratio(double mean_resultant);
   void integrate(const LawTally& tally, bool instant);  // throws SimulationError at the first non-finite value
   std::string non_finite_state(int i) const;  // "force, velocity, ..." of particle i; "" if all finite
@@ -246,14 +245,17 @@ class Simulation {
   // back to back (law k's start at slot_offset_[k]), each one's slot code
   // (slot_late_), the slots, the first contact block touching each particle,
   // and per particle the slots to add, in order (entry 2·slot + role, role 1
-  // for j).
+  // for j), then its wall contacts (entry ~k for wall_out_[k]), both in
+  // contact order. See build_force_index.
   int threads_ = 1;
   std::unique_ptr<ThreadPool> pool_;
   std::vector<Vec> slot_f_;
   std::vector<Ang> slot_t_;
   std::vector<int> slot_offset_, slot_late_, first_block_;
-  std::vector<int> gather_start_, gather_entry_;
+  std::vector<int> late_start_, late_entry_;
   bool gather_stale_ = true;
+  bool index_gather_ = false;  // whether the index has the slots (see build_force_index)
+  int index_walls_ = -1;       // the wall contacts it was built for
   std::vector<LawTally> block_tally_;
   // The contact pass's blocks: law `law`'s contacts [begin, end), tallied in
   // block_tally_[tally], or with tally −1 its wall contacts [begin, end),
