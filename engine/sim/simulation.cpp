@@ -19,9 +19,7 @@ namespace {
 // Fixed work blocks: the cut depends on the problem only, never on the thread
 // count, so partial sums kept per block and added in block order come out the
 // same for any number of threads.
-constexpr int kContactBlock = 4096;
 constexpr int kParticleBlock = 2048;
-constexpr int kWallBlock = 256;  // wall contacts are few: smaller blocks, so that they too are shared
 
 int blocks_of(int n, int block) { return (n + block - 1) / block; }
 
@@ -432,11 +430,11 @@ void Simulation<D>::build_force_index(bool gather) {
   int slots = 0;
   if (gather) {
     first_block_.assign(n, -1);
-    int block_base = 0;
+    const int particle_blocks = blocks_of(n, kParticleBlock);
     for (size_t k = 0; k < laws_.size(); ++k) {
       const std::vector<Pair>& pairs = laws_[k].contacts.pairs;
       for (size_t c = 0; c < pairs.size(); ++c) {
-        const int block = block_base + static_cast<int>(c) / kContactBlock;
+        const int block = contact_block(static_cast<int>(k), pairs[c].i, particle_blocks);
         int which = 0;
         for (int role = 0; role < 2; ++role) {
           const int q = role == 0 ? pairs[c].i : pairs[c].j;
@@ -448,7 +446,6 @@ void Simulation<D>::build_force_index(bool gather) {
         }
         if (which) slot_late_[slot_offset_[k] + c] = 4 * (++slots) + which;
       }
-      block_base += blocks_of(static_cast<int>(pairs.size()), kContactBlock);
     }
   }
   for (const LawSlot& s : laws_)
@@ -480,79 +477,101 @@ void Simulation<D>::build_force_index(bool gather) {
   gather_stale_ = false;
 }
 
+// The contact pass's blocks follow the particle blocks: block (k, b) holds
+// law k's contacts whose first particle (i) lies in particle block b, and
+// law k's wall contacts of those particles. So the thread that integrates a
+// particle block also computes, in the next pass, the contacts that start
+// from it, and the particles' data stays in that core's cache. (With blocks
+// of a fixed number of contacts, a settling bed whose few contacts made one
+// block had that block computed by the first thread while the second
+// integrated half the particles: their data went between the cores twice a
+// step, and the integration on 2 threads took as long as on one.) Blocks are
+// numbered law by law, then by particle block: in contact order.
+template <int D>
+int Simulation<D>::contact_block(int law, int i, int particle_blocks) {
+  return law * particle_blocks + i / kParticleBlock;
+}
+
+template <int D>
+void Simulation<D>::plan_contact_jobs(int particle_blocks) {
+  jobs_.clear();
+  const auto first_row = [](const auto& pairs, int i) {  // the first pair whose particle i is at least i
+    return static_cast<int>(
+        std::lower_bound(pairs.begin(), pairs.end(), i, [](const auto& p, int v) { return p.i < v; }) -
+        pairs.begin());
+  };
+  // In contact order: the one-thread scatter runs them in this order. With
+  // one law (the usual case) the pool's shares of the jobs are then the
+  // shares of the particle passes.
+  for (size_t k = 0; k < laws_.size(); ++k) {
+    for (int b = 0; b < particle_blocks; ++b) {
+      const int first = b * kParticleBlock, last = first + kParticleBlock;
+      const std::vector<Pair>& pairs = laws_[k].contacts.pairs;
+      const std::vector<WallPair>& walls = laws_[k].wall_contacts.pairs;
+      const ContactJob job{static_cast<int>(k),
+                           contact_block(static_cast<int>(k), first, particle_blocks),
+                           first_row(pairs, first),
+                           first_row(pairs, last),
+                           first_row(walls, first),
+                           first_row(walls, last)};
+      if (job.begin < job.end || job.wall_begin < job.wall_end) jobs_.push_back(job);
+    }
+  }
+}
+
 template <int D>
 void Simulation<D>::contact_forces(LawTally& tally, bool instant) {
-  int blocks = 0, contacts = 0, wall_contacts = 0;
+  int contacts = 0, wall_contacts = 0;
   slot_offset_.resize(laws_.size());
   wall_offset_.resize(laws_.size());
   for (size_t k = 0; k < laws_.size(); ++k) {
     slot_offset_[k] = contacts;
     contacts += laws_[k].contacts.size();
-    blocks += blocks_of(laws_[k].contacts.size(), kContactBlock);
     wall_offset_[k] = wall_contacts;
     wall_contacts += laws_[k].wall_contacts.size();
   }
-  // One block leaves nothing to share: the plain scatter, which gives the same bits.
-  const bool gather = pool_ != nullptr && blocks > 1;
+  const int particle_blocks = blocks_of(p_.size(), kParticleBlock);
+  // A specimen of one particle block runs every pass inline (see
+  // particle_pass), and its contacts make one block: the plain scatter,
+  // which gives the same bits.
+  const bool gather = pool_ != nullptr && particle_blocks > 1;
   if (gather_stale_ || gather != index_gather_ || static_cast<int>(late_start_.size()) != p_.size() + 1 ||
       (gather && static_cast<int>(slot_late_.size()) != contacts) || index_walls_ != wall_contacts)
     build_force_index(gather);
-  // Zeroed in parallel only when the contact pass is shared too (below): a
-  // small specimen is not worth a dispatch.
-  auto zero_block = [&](int blk) {
+  parallel_blocks(particle_blocks, [&](int blk) {
     const int begin = blk * kParticleBlock, end = std::min(p_.size(), begin + kParticleBlock);
     std::fill(p_.f.begin() + begin, p_.f.begin() + end, Vec::Zero());
     std::fill(p_.t.begin() + begin, p_.t.begin() + end, T::ang_zero());
-  };
-  const int particle_blocks = blocks_of(p_.size(), kParticleBlock);
-  if (gather) {
-    parallel_blocks(particle_blocks, zero_block);
-  } else {
-    for (int blk = 0; blk < particle_blocks; ++blk) zero_block(blk);
-  }
-  block_tally_.assign(blocks, LawTally{});
+  });
+  block_tally_.assign(laws_.size() * particle_blocks, LawTally{});
   wall_out_.resize(wall_contacts);
-  // Every law's contact blocks, then every law's wall blocks, in one
-  // dispatch: the wall contacts only read the state, and their results are
-  // added after the particle contacts' (build_force_index).
-  jobs_.clear();
-  for (size_t k = 0, first_block = 0; k < laws_.size(); ++k) {
-    const int n = laws_[k].contacts.size();
-    for (int b = 0; b < blocks_of(n, kContactBlock); ++b)
-      jobs_.push_back({static_cast<int>(k), static_cast<int>(first_block++), b * kContactBlock,
-                       std::min(n, (b + 1) * kContactBlock)});
-  }
-  for (size_t k = 0; k < laws_.size(); ++k) {
-    const int n = laws_[k].wall_contacts.size();
-    for (int b = 0; b < blocks_of(n, kWallBlock); ++b)
-      jobs_.push_back({static_cast<int>(k), -1, b * kWallBlock, std::min(n, (b + 1) * kWallBlock)});
-  }
+  plan_contact_jobs(particle_blocks);
+  // The wall contacts only read the state; their results are added after
+  // the particle contacts' (build_force_index).
   const ForceSink<D> sink{p_.f.data(), p_.t.data()};
   auto run_job = [&](int job) {
     const ContactJob& c = jobs_[job];
     LawSlot& s = laws_[c.law];
-    if (c.tally < 0) {
-      WallBatch<D> b{&p_, walls_.data(), s.wall_contacts.pairs.data(), s.wall_contacts.history.data(), c.begin, c.end,
-                     dt_, wall_out_.data() + wall_offset_[c.law], instant};
+    if (c.begin < c.end) {
+      ContactSlots<D> out;
+      if (gather) {
+        out.late = slot_late_.data() + slot_offset_[c.law];
+        out.f = slot_f_.data();
+        out.t = slot_t_.data();
+      }
+      ContactBatch<D> b{&p_, s.contacts.pairs.data(), s.contacts.history.data(), c.begin, c.end, dt_, sink,
+                        &block_tally_[c.tally], out, instant};
+      s.law->compute(b);
+    }
+    if (c.wall_begin < c.wall_end) {
+      WallBatch<D> b{&p_, walls_.data(), s.wall_contacts.pairs.data(), s.wall_contacts.history.data(),
+                     c.wall_begin, c.wall_end, dt_, wall_out_.data() + wall_offset_[c.law], instant};
       s.law->compute_walls(b);
-      return;
     }
-    ContactSlots<D> out;
-    if (gather) {
-      out.late = slot_late_.data() + slot_offset_[c.law];
-      out.f = slot_f_.data();
-      out.t = slot_t_.data();
-    }
-    ContactBatch<D> b{&p_, s.contacts.pairs.data(), s.contacts.history.data(), c.begin, c.end, dt_, sink,
-                      &block_tally_[c.tally], out, instant};
-    s.law->compute(b);
   };
-  // A single block of particle contacts (a small specimen) is not worth a
-  // dispatch for its few wall contacts: a dispatch per step cost the small
-  // lab runs more than the walls gave back.
   if (gather) {
     parallel_blocks(static_cast<int>(jobs_.size()), run_job);
-  } else {
+  } else {  // the plain scatter, on one thread, in contact order
     for (int job = 0; job < static_cast<int>(jobs_.size()); ++job) run_job(job);
   }
   for (const LawTally& t : block_tally_) tally += t;

@@ -257,12 +257,15 @@ class Simulation {
   bool index_gather_ = false;  // whether the index has the slots (see build_force_index)
   int index_walls_ = -1;       // the wall contacts it was built for
   std::vector<LawTally> block_tally_;
-  // The contact pass's blocks: law `law`'s contacts [begin, end), tallied in
-  // block_tally_[tally], or with tally −1 its wall contacts [begin, end),
-  // whose results go to wall_out_ (law k's from wall_offset_[k]).
+  // The contact pass's blocks (see plan_contact_jobs): law `law`'s contacts
+  // [begin, end), tallied in block_tally_[tally], and its wall contacts
+  // [wall_begin, wall_end), whose results go to wall_out_ (law k's from
+  // wall_offset_[k]).
   struct ContactJob {
-    int law, tally, begin, end;
+    int law, tally, begin, end, wall_begin, wall_end;
   };
+  static int contact_block(int law, int i, int particle_blocks);
+  void plan_contact_jobs(int particle_blocks);
   std::vector<ContactJob> jobs_;
   std::vector<WallContactResult<D>> wall_out_;
   std::vector<int> wall_offset_;

@@ -6,10 +6,10 @@
 // threads scatter only from the first contact block touching a particle and
 // pass the later blocks' contributions through slots, gathered afterwards:
 // two code paths, so the test compares the gather with an independent
-// reference. The specimens span several blocks of the parallel passes (2048
-// particles, 4096 contacts), so blocks really go to different threads; a
-// second case spreads the contacts over three laws, whose blocks are
-// numbered across the laws.
+// reference. The specimens span two blocks of the parallel passes (2048
+// particles; the contact blocks follow them), so blocks really go to
+// different threads; a second case spreads the contacts over three laws,
+// whose blocks are numbered across the laws.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -30,8 +30,8 @@ void build(Simulation<D>& sim, int threads, bool two_laws) {
   Vec side = Vec::Zero();
   side[0] = -0.98e-3;  // the left column overlaps it by up to ~5 % of r
   sim.add_wall(side, Vec::UnitX(), Vec::Zero(), "side");
-  // And a floor under the bottom layer: in 3D, with the side, more wall
-  // contacts than one block of them (256), so that wall blocks are shared too.
+  // And a floor under the bottom layer. The side wall touches particles of
+  // both particle blocks, so that wall contacts are shared too.
   Vec floor = Vec::Zero(), up = Vec::Zero();
   floor[D - 1] = -0.98e-3;
   up[D - 1] = 1.0;
@@ -59,10 +59,11 @@ void same_bits_for_any_thread_count(int64_t steps, bool two_laws = false) {
   ASSERT_GT(one.stats().broken_tension + one.stats().broken_shear, 0) << "no bond broke: the test sees too little";
   ASSERT_GT(one.stats().rebuilds, 5);
   ASSERT_GT(one.stats().wall_contacts, 0);
-  if (D == 3 && !two_laws) {  // wall contacts for two blocks of them (256 each; 2D and three laws: one)
-    int largest = 0;
-    for (int k = 0; k < one.law_count(); ++k) largest = std::max(largest, one.wall_contacts(k).size());
-    ASSERT_GT(largest, 256);
+  {  // wall contacts in both particle blocks, so in jobs run by different threads
+    bool first_block = false, second_block = false;
+    for (int k = 0; k < one.law_count(); ++k)
+      for (const WallPair& w : one.wall_contacts(k).pairs) (w.i < 2048 ? first_block : second_block) = true;
+    ASSERT_TRUE(first_block && second_block);
   }
   for (int threads : {2, 3}) {
     SCOPED_TRACE(testing::Message() << threads << " threads");
