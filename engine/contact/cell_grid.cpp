@@ -8,19 +8,7 @@
 namespace demlab {
 namespace {
 
-template <int D>
-std::vector<std::array<int, D>> half_shell() {
-  std::vector<std::array<int, D>> out;
-  if constexpr (D == 2) {
-    out = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
-  } else {
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
-          if (dz > 0 || (dz == 0 && dy > 0) || (dz == 0 && dy == 0 && dx > 0)) out.push_back({dx, dy, dz});
-  }
-  return out;
-}
+constexpr int kRowBlock = 2048;  // particles per block of rows
 
 }  // namespace
 
@@ -88,53 +76,77 @@ void CellGrid<D>::cell_order(const std::vector<Vec>& x, const std::vector<double
 }
 
 template <int D>
+void CellGrid<D>::find_rows(const std::vector<Vec>& x, const std::vector<double>& r, double skin, int b) {
+  const int n = static_cast<int>(x.size());
+  std::vector<Pair>& out = block_pairs_[b];
+  std::vector<int>& row = block_row_[b];
+  out.clear();
+  // Particle i against the particles j > i listed from sorted_[s] to sorted_[e].
+  const auto test = [&](int i, int s, int e) {
+    for (; s < e; ++s) {
+      const int j = sorted_[s];
+      if (j <= i) continue;
+      const double reach = r[i] + r[j] + skin;
+      if ((x[i] - x[j]).squaredNorm() < reach * reach) {
+        // Into its place: a row holds a few particles, and a call to a sort
+        // per row cost more than the tests.
+        size_t k = row.size();
+        row.push_back(j);
+        for (; k > 0 && row[k - 1] > j; --k) row[k] = row[k - 1];
+        row[k] = j;
+      }
+    }
+  };
+  for (int i = b * kRowBlock, end = std::min(n, (b + 1) * kRowBlock); i < end; ++i) {
+    row.clear();
+    std::array<int, D> lo, hi;
+    for (int a = 0, rem = cell_of_[i]; a < D; ++a) {
+      const int k = rem % dims_[a];
+      rem /= dims_[a];
+      lo[a] = std::max(k - 1, 0);
+      hi[a] = std::min(k + 1, dims_[a] - 1);
+    }
+    // The cells lo[0]..hi[0] of a line along the first axis are numbered in
+    // a row, so their particles are one run of sorted_.
+    if constexpr (D == 2) {
+      for (int y = lo[1]; y <= hi[1]; ++y) {
+        const int line = y * dims_[0];
+        test(i, cell_start_[line + lo[0]], cell_start_[line + hi[0] + 1]);
+      }
+    } else {
+      for (int z = lo[2]; z <= hi[2]; ++z)
+        for (int y = lo[1]; y <= hi[1]; ++y) {
+          const int line = (z * dims_[1] + y) * dims_[0];
+          test(i, cell_start_[line + lo[0]], cell_start_[line + hi[0] + 1]);
+        }
+    }
+    for (int j : row) out.push_back(Pair{i, j});
+  }
+}
+
+template <int D>
 void CellGrid<D>::find_pairs(const std::vector<Vec>& x, const std::vector<double>& r, double skin,
-                             std::vector<Pair>& out) {
+                             std::vector<Pair>& out, ThreadPool* pool) {
   out.clear();
   if (x.size() < 2) return;
   bin(x, r, skin);
-  const std::array<int, D>& dims = dims_;
-  const int n_cells = n_cells_;
-
-  const auto shell = half_shell<D>();
-  keys_.clear();
-  auto test = [&](int a, int b) {
-    const double reach = r[a] + r[b] + skin;
-    if ((x[a] - x[b]).squaredNorm() < reach * reach) {
-      const uint64_t i = std::min(a, b), j = std::max(a, b);
-      keys_.push_back(i << 32 | j);
-    }
-  };
-  std::array<int, D> cc;
-  for (int c = 0; c < n_cells; ++c) {
-    const int b0 = cell_start_[c], b1 = cell_start_[c + 1];
-    if (b0 == b1) continue;
-    for (int s = b0; s < b1; ++s)
-      for (int t = s + 1; t < b1; ++t) test(sorted_[s], sorted_[t]);
-    int rem = c;
-    for (int a = 0; a < D; ++a) {
-      cc[a] = rem % dims[a];
-      rem /= dims[a];
-    }
-    for (const auto& off : shell) {
-      int nc = 0, stride = 1;
-      bool inside = true;
-      for (int a = 0; a < D; ++a) {
-        const int k = cc[a] + off[a];
-        inside = inside && k >= 0 && k < dims[a];
-        nc += k * stride;
-        stride *= dims[a];
-      }
-      if (!inside) continue;
-      const int e0 = cell_start_[nc], e1 = cell_start_[nc + 1];
-      for (int s = b0; s < b1; ++s)
-        for (int t = e0; t < e1; ++t) test(sorted_[s], sorted_[t]);
-    }
+  const int n = static_cast<int>(x.size());
+  const int blocks = (n + kRowBlock - 1) / kRowBlock;
+  if (static_cast<int>(block_pairs_.size()) < blocks) {
+    block_pairs_.resize(blocks);
+    block_row_.resize(blocks);
   }
-  std::sort(keys_.begin(), keys_.end());
-  out.resize(keys_.size());
-  for (size_t k = 0; k < keys_.size(); ++k)
-    out[k] = Pair{static_cast<int>(keys_[k] >> 32), static_cast<int>(keys_[k] & 0xffffffffu)};
+  auto rows = [&](int b) { find_rows(x, r, skin, b); };
+  if (pool) {
+    pool->run(blocks, rows);
+  } else {
+    for (int b = 0; b < blocks; ++b) rows(b);
+  }
+  size_t total = 0;
+  for (int b = 0; b < blocks; ++b) total += block_pairs_[b].size();
+  out.resize(total);
+  auto at = out.begin();
+  for (int b = 0; b < blocks; ++b) at = std::copy(block_pairs_[b].begin(), block_pairs_[b].end(), at);
 }
 
 template class CellGrid<2>;

@@ -341,7 +341,7 @@ void Simulation<D>::rebuild_contacts() {
   ensure_valid();
   if (sort_interval_ > 0 && (rebuilds_since_sort_ < 0 || rebuilds_since_sort_ >= sort_interval_)) sort_particles();
   if (rebuilds_since_sort_ >= 0) ++rebuilds_since_sort_;
-  grid_.find_pairs(p_.x, p_.r, skin_, all_pairs_);
+  grid_.find_pairs(p_.x, p_.r, skin_, all_pairs_, pool_.get());
   for (LawSlot& s : laws_) {
     s.fresh.clear();
     s.fresh_walls.clear();

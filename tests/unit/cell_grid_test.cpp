@@ -4,7 +4,9 @@
 // assemblies (radius ratio 5) of 10,000 particles in 2D and 3D, plus the
 // awkward cases: far-away particles (the grid widens its cells), a particle
 // so far away that the cell count would overflow an int, flat and collinear
-// assemblies, a zero and a wide skin, and tiny inputs.
+// assemblies, a zero and a wide skin, and tiny inputs. With a pool of 2 or 3
+// threads (blocks of 2,048 rows run in parallel) the list must be the very
+// same as without.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -53,6 +55,14 @@ void expect_same_as_brute_force(const Assembly<D>& a, double skin, const char* w
   CellGrid<D> grid;
   std::vector<Pair> got;
   grid.find_pairs(a.x, a.r, skin, got);
+  for (int threads : {2, 3}) {
+    ThreadPool pool(threads);
+    std::vector<Pair> parallel;
+    grid.find_pairs(a.x, a.r, skin, parallel, &pool);
+    ASSERT_EQ(parallel.size(), got.size()) << what << ", " << threads << " threads";
+    for (size_t k = 0; k < got.size(); ++k)
+      ASSERT_TRUE(parallel[k].i == got[k].i && parallel[k].j == got[k].j) << what << ", " << threads << " threads, pair " << k;
+  }
   // Each pair once, i < j, sorted by (i, j).
   for (size_t k = 0; k < got.size(); ++k) {
     ASSERT_LT(got[k].i, got[k].j) << what;
