@@ -37,14 +37,14 @@ class CellGrid {
   // Fills dims_, n_cells_, cell_of_, cell_start_ and sorted_ (particles by cell).
   void bin(const std::vector<Vec>& x, const std::vector<double>& r, double skin);
 
-  std::array<int, D> dims_{};
-  int n_cells_ = 0;
-  // The pairs of the rows of block b, and the scratch row of block b.
+  // The pairs of the rows of block b, into block_pairs_[b].
   void find_rows(const std::vector<Vec>& x, const std::vector<double>& r, double skin, int b);
 
+  std::array<int, D> dims_{};
+  int n_cells_ = 0;
   std::vector<int> cell_of_, cell_start_, next_, sorted_;
-  std::vector<std::vector<Pair>> block_pairs_;
-  std::vector<std::vector<int>> block_row_;
+  std::vector<std::vector<Pair>> block_pairs_;  // per block of rows: its pairs
+  std::vector<std::vector<int>> block_row_;     // per block of rows: the row being filled
 };
 
 }  // namespace demlab

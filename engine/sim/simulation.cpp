@@ -421,10 +421,8 @@ void Simulation<D>::set_threads(int threads) {
 // contact order. The integration adds them particle by particle, just before
 // it uses the force: no pass and no barrier of their own.
 template <int D>
-void Simulation<D>::build_force_index(bool gather) {
+void Simulation<D>::build_force_index(bool gather, int contacts, int wall_contacts) {
   const int n = p_.size();
-  int contacts = 0;
-  for (const LawSlot& s : laws_) contacts += s.contacts.size();
   late_start_.assign(n + 1, 0);
   slot_late_.assign(gather ? contacts : 0, 0);
   int slots = 0;
@@ -471,9 +469,11 @@ void Simulation<D>::build_force_index(bool gather) {
   }
   slot_f_.resize(slots);
   slot_t_.resize(2 * static_cast<size_t>(slots));
+  // The lists change only where this index goes stale: their blocks too.
+  plan_contact_jobs(blocks_of(n, kParticleBlock));
   index_gather_ = gather;
-  index_walls_ = 0;
-  for (const LawSlot& s : laws_) index_walls_ += s.wall_contacts.size();
+  index_contacts_ = contacts;
+  index_walls_ = wall_contacts;
   gather_stale_ = false;
 }
 
@@ -536,8 +536,8 @@ void Simulation<D>::contact_forces(LawTally& tally, bool instant) {
   // which gives the same bits.
   const bool gather = pool_ != nullptr && particle_blocks > 1;
   if (gather_stale_ || gather != index_gather_ || static_cast<int>(late_start_.size()) != p_.size() + 1 ||
-      (gather && static_cast<int>(slot_late_.size()) != contacts) || index_walls_ != wall_contacts)
-    build_force_index(gather);
+      index_contacts_ != contacts || index_walls_ != wall_contacts)
+    build_force_index(gather, contacts, wall_contacts);
   parallel_blocks(particle_blocks, [&](int blk) {
     const int begin = blk * kParticleBlock, end = std::min(p_.size(), begin + kParticleBlock);
     std::fill(p_.f.begin() + begin, p_.f.begin() + end, Vec::Zero());
@@ -545,7 +545,6 @@ void Simulation<D>::contact_forces(LawTally& tally, bool instant) {
   });
   block_tally_.assign(laws_.size() * particle_blocks, LawTally{});
   wall_out_.resize(wall_contacts);
-  plan_contact_jobs(particle_blocks);
   // The wall contacts only read the state; their results are added after
   // the particle contacts' (build_force_index).
   const ForceSink<D> sink{p_.f.data(), p_.t.data()};

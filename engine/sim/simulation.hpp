@@ -188,7 +188,7 @@ class Simulation {
   void compute_forces(LawTally& tally, bool instant);
   void contact_forces(LawTally& tally, bool instant);
   void sum_wall_results(LawTally& tally, bool instant);
-  void build_force_index(bool gather);
+  void build_force_index(bool gather, int contacts, int wall_contacts);
   void set_unbalanced_ratio(double mean_resultant);
   void integrate(const LawTally& tally, bool instant);  // throws SimulationError at the first non-finite value
   std::string non_finite_state(int i) const;  // "force, velocity, ..." of particle i; "" if all finite
@@ -255,7 +255,7 @@ class Simulation {
   std::vector<int> late_start_, late_entry_;
   bool gather_stale_ = true;
   bool index_gather_ = false;  // whether the index has the slots (see build_force_index)
-  int index_walls_ = -1;       // the wall contacts it was built for
+  int index_contacts_ = -1, index_walls_ = -1;  // the contacts it was built for
   std::vector<LawTally> block_tally_;
   // The contact pass's blocks (see plan_contact_jobs): law `law`'s contacts
   // [begin, end), tallied in block_tally_[tally], and its wall contacts
