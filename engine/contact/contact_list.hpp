@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/core/thread_pool.hpp"
 #include "engine/laws/contact_law.hpp"
 
 namespace demlab {
@@ -96,48 +97,95 @@ struct ContactList {
   // list comes from, then one copy into arrays sized once. (A push_back and
   // an insert per contact made the merge cost 12 ms per rebuild of a
   // 20,000-sphere packing, 4 % of the step loop on two threads, serial.)
-  void merge(const std::vector<P>& fresh) {
-    source_.clear();
-    source_.reserve(fresh.size() + 16);
-    size_t a = 0, b = 0;
-    const size_t na = pairs.size(), nb = fresh.size();
-    while (a < na || b < nb) {
-      const uint64_t ka = a < na ? pair_key(pairs[a]) : UINT64_MAX;
-      const uint64_t kb = b < nb ? pair_key(fresh[b]) : UINT64_MAX;
-      if (ka == kb) {
-        source_.push_back(static_cast<int64_t>(a++));
-        ++b;
-      } else if (ka < kb) {
-        if (persistent >= 0 && history[a * stride + persistent] != 0.0) source_.push_back(static_cast<int64_t>(a));
-        ++a;
-      } else {
-        source_.push_back(~static_cast<int64_t>(b++));  // new: negative
-      }
+  // Both lists are sorted by particle i, so they cut into blocks of rows
+  // that merge independently: with a pool, the blocks run in parallel, and
+  // the list is the same as without.
+  void merge(const std::vector<P>& fresh, ThreadPool* pool = nullptr) {
+    const int rows = std::max(pairs.empty() ? 0 : pairs.back().i + 1, fresh.empty() ? 0 : fresh.back().i + 1);
+    const int blocks = pool ? std::max(1, (rows + kMergeRows - 1) / kMergeRows) : 1;
+    if (static_cast<int>(blocks_.size()) < blocks) blocks_.resize(blocks);
+    for (int b = 0; b < blocks; ++b) {
+      MergeBlock& m = blocks_[b];
+      m.old_begin = b == 0 ? 0 : blocks_[b - 1].old_end;
+      m.fresh_begin = b == 0 ? 0 : blocks_[b - 1].fresh_end;
+      m.old_end = b + 1 == blocks ? pairs.size() : first_row(pairs, (b + 1) * kMergeRows);
+      m.fresh_end = b + 1 == blocks ? fresh.size() : first_row(fresh, (b + 1) * kMergeRows);
     }
-    const size_t n = source_.size(), w = static_cast<size_t>(stride);
+    run_blocks(pool, blocks, [&](int b) { find_sources(fresh, blocks_[b]); });
+    size_t n = 0;
+    for (int b = 0; b < blocks; ++b) {
+      blocks_[b].out_begin = n;
+      n += blocks_[b].source.size();
+    }
     new_pairs_.resize(n);
-    new_history_.resize(n * w);
-    for (size_t k = 0; k < n; ++k) {
-      const int64_t from = source_[k];
-      double* h = new_history_.data() + k * w;
-      if (from >= 0) {
-        new_pairs_[k] = pairs[from];
-        const double* old = history.data() + static_cast<size_t>(from) * w;
-        for (size_t c = 0; c < w; ++c) h[c] = old[c];
-      } else {
-        new_pairs_[k] = fresh[~from];
-        for (size_t c = 0; c < w; ++c) h[c] = 0.0;
-      }
-    }
+    new_history_.resize(n * static_cast<size_t>(stride));
+    run_blocks(pool, blocks, [&](int b) { copy_sources(fresh, blocks_[b]); });
     pairs.swap(new_pairs_);
     history.swap(new_history_);
   }
 
  private:
+  static constexpr int kMergeRows = 2048;  // rows (particles i) per block of a parallel merge
+
+  struct MergeBlock {
+    size_t old_begin = 0, old_end = 0, fresh_begin = 0, fresh_end = 0, out_begin = 0;
+    std::vector<int64_t> source;  // per new entry: old index, or ~index in fresh
+  };
+
+  template <class F>
+  static void run_blocks(ThreadPool* pool, int blocks, F&& fn) {
+    if (pool) {
+      pool->run(blocks, fn);
+    } else {
+      for (int b = 0; b < blocks; ++b) fn(b);
+    }
+  }
+
+  static size_t first_row(const std::vector<P>& list, int i) {  // the first pair whose particle i is at least i
+    return std::lower_bound(list.begin(), list.end(), i, [](const P& p, int v) { return p.i < v; }) - list.begin();
+  }
+
+  void find_sources(const std::vector<P>& fresh, MergeBlock& m) const {
+    m.source.clear();
+    m.source.reserve(m.fresh_end - m.fresh_begin + 16);
+    size_t a = m.old_begin, b = m.fresh_begin;
+    const size_t na = m.old_end, nb = m.fresh_end;
+    while (a < na || b < nb) {
+      const uint64_t ka = a < na ? pair_key(pairs[a]) : UINT64_MAX;
+      const uint64_t kb = b < nb ? pair_key(fresh[b]) : UINT64_MAX;
+      if (ka == kb) {
+        m.source.push_back(static_cast<int64_t>(a++));
+        ++b;
+      } else if (ka < kb) {
+        if (persistent >= 0 && history[a * stride + persistent] != 0.0) m.source.push_back(static_cast<int64_t>(a));
+        ++a;
+      } else {
+        m.source.push_back(~static_cast<int64_t>(b++));  // new: negative
+      }
+    }
+  }
+
+  void copy_sources(const std::vector<P>& fresh, const MergeBlock& m) {
+    const size_t w = static_cast<size_t>(stride);
+    for (size_t k = 0; k < m.source.size(); ++k) {
+      const int64_t from = m.source[k];
+      const size_t to = m.out_begin + k;
+      double* h = new_history_.data() + to * w;
+      if (from >= 0) {
+        new_pairs_[to] = pairs[from];
+        const double* old = history.data() + static_cast<size_t>(from) * w;
+        for (size_t c = 0; c < w; ++c) h[c] = old[c];
+      } else {
+        new_pairs_[to] = fresh[~from];
+        for (size_t c = 0; c < w; ++c) h[c] = 0.0;
+      }
+    }
+  }
+
   std::vector<P> new_pairs_;
   std::vector<double> new_history_;
   std::vector<std::pair<uint64_t, size_t>> order_;
-  std::vector<int64_t> source_;  // merge: old index, or ~index in fresh
+  std::vector<MergeBlock> blocks_;
 };
 
 }  // namespace demlab

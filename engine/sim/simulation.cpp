@@ -342,30 +342,57 @@ void Simulation<D>::rebuild_contacts() {
   if (sort_interval_ > 0 && (rebuilds_since_sort_ < 0 || rebuilds_since_sort_ >= sort_interval_)) sort_particles();
   if (rebuilds_since_sort_ >= 0) ++rebuilds_since_sort_;
   grid_.find_pairs(p_.x, p_.r, skin_, all_pairs_, pool_.get());
-  for (LawSlot& s : laws_) {
-    s.fresh.clear();
-    s.fresh_walls.clear();
-  }
-  // The global list is sorted, so each law's share stays sorted too.
-  for (const Pair& pr : all_pairs_) laws_[pair_law(pr.i, pr.j)].fresh.push_back(pr);
-  const int nw = static_cast<int>(walls_.size());
-  for (int i = 0; i < p_.size(); ++i) {
-    for (int w = 0; w < nw; ++w) {
-      if (!wall_active_[w]) continue;
-      const double gap = (p_.x[i] - walls_[w].point).dot(walls_[w].normal) - p_.r[i];
-      if (gap < skin_) laws_[material_law_[p_.material[i]]].fresh_walls.push_back(WallPair{i, w});
-    }
+  find_wall_pairs();
+  // One law for every pair of materials (the usual case): the global list
+  // is that law's, and no pair needs its law looked up.
+  const bool one_law = laws_.size() == 1 && std::all_of(interaction_.begin(), interaction_.end(), [](const auto& row) {
+                         return std::all_of(row.begin(), row.end(), [](int law) { return law == 0; });
+                       });
+  if (!one_law) {
+    for (LawSlot& s : laws_) s.fresh.clear();
+    // The global list is sorted, so each law's share stays sorted too.
+    for (const Pair& pr : all_pairs_) laws_[pair_law(pr.i, pr.j)].fresh.push_back(pr);
   }
   for (LawSlot& s : laws_) {
-    s.contacts.merge(s.fresh);
-    s.wall_contacts.merge(s.fresh_walls);
+    s.contacts.merge(one_law ? all_pairs_ : s.fresh, pool_.get());
+    s.wall_contacts.merge(s.fresh_walls, pool_.get());
   }
   gather_stale_ = true;
-  x_at_build_ = p_.x;
+  x_at_build_.resize(p_.x.size());
+  parallel_blocks(blocks_of(p_.size(), kParticleBlock), [&](int blk) {
+    const int begin = blk * kParticleBlock, end = std::min(p_.size(), begin + kParticleBlock);
+    std::copy(p_.x.begin() + begin, p_.x.begin() + end, x_at_build_.begin() + begin);
+  });
   wall_at_build_.resize(walls_.size());
-  for (int w = 0; w < nw; ++w) wall_at_build_[w] = walls_[w].point;
+  for (size_t w = 0; w < walls_.size(); ++w) wall_at_build_[w] = walls_[w].point;
   max_disp2_ = 0.0;
   ++stats_.rebuilds;
+}
+
+// Each law's wall candidates (gap below the skin), sorted by particle: the
+// particle blocks test their particles against every active wall in
+// parallel, then their lists are joined in block order.
+template <int D>
+void Simulation<D>::find_wall_pairs() {
+  for (LawSlot& s : laws_) s.fresh_walls.clear();
+  const int nw = static_cast<int>(walls_.size());
+  if (std::none_of(wall_active_.begin(), wall_active_.end(), [](uint8_t a) { return a != 0; })) return;
+  const int blocks = blocks_of(p_.size(), kParticleBlock);
+  if (static_cast<int>(block_walls_.size()) < blocks) block_walls_.resize(blocks);
+  parallel_blocks(blocks, [&](int blk) {
+    std::vector<WallPair>& out = block_walls_[blk];
+    out.clear();
+    const int end = std::min(p_.size(), (blk + 1) * kParticleBlock);
+    for (int i = blk * kParticleBlock; i < end; ++i) {
+      for (int w = 0; w < nw; ++w) {
+        if (!wall_active_[w]) continue;
+        const double gap = (p_.x[i] - walls_[w].point).dot(walls_[w].normal) - p_.r[i];
+        if (gap < skin_) out.push_back(WallPair{i, w});
+      }
+    }
+  });
+  for (int blk = 0; blk < blocks; ++blk)
+    for (const WallPair& w : block_walls_[blk]) laws_[material_law_[p_.material[w.i]]].fresh_walls.push_back(w);
 }
 
 template <int D>

@@ -185,6 +185,7 @@ class Simulation {
 
   void ensure_valid();
   bool needs_rebuild() const;
+  void find_wall_pairs();
   void compute_forces(LawTally& tally, bool instant);
   void contact_forces(LawTally& tally, bool instant);
   void sum_wall_results(LawTally& tally, bool instant);
@@ -217,6 +218,7 @@ class Simulation {
   std::vector<ClampGroup<D>> groups_;
   CellGrid<D> grid_;
   std::vector<Pair> all_pairs_;
+  std::vector<std::vector<WallPair>> block_walls_;  // per particle block: its wall candidates
   std::vector<Vec> x_at_build_;
   std::vector<Vec> wall_at_build_;
   double max_disp2_ = std::numeric_limits<double>::infinity();
