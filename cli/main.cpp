@@ -7,6 +7,7 @@
 #include "cli/commands.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/version.hpp"
+#include "engine/io/run_file.hpp"
 
 namespace {
 
@@ -35,6 +36,7 @@ void usage(std::ostream& os) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  demlab::skip_hdf5_exit_cleanup();  // before any HDF5 use
   if (argc < 2) {
     usage(std::cerr);
     return 2;

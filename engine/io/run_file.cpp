@@ -647,6 +647,8 @@ void RunRecord::add_row(const std::map<std::string, double>& row) {
 
 // ---------------------------------------------------------------- files
 
+void skip_hdf5_exit_cleanup() { H5dont_atexit(); }
+
 void write_run_file(const std::string& path, const RunRecord& run) {
   QuietHdf5 quiet;
   const std::vector<std::string> order = validate_record(path, run);

@@ -108,6 +108,16 @@ void write_run_file(const std::string& path, const RunRecord& run);
 // Throws InputError naming the file when it is unreadable, not a run file, or malformed.
 RunRecord read_run_file(const std::string& path);
 
+// A program calls this first, before any other HDF5 use: it turns off
+// HDF5's clean-up at exit. After libhdf5 1.10 fails to close a damaged file
+// (a flipped checksummed byte: the open succeeds, a later read fails), that
+// clean-up loops over the internal state the failed close left behind (no
+// identifier is left open: H5Fget_obj_count is 0) and prints "HDF5: infinite
+// loop closing library" and a line of interface names under demlab's own
+// error message. Every file demlab opens is closed by its owner before the
+// program ends, so the clean-up has nothing to flush.
+void skip_hdf5_exit_cleanup();
+
 // Sets program_version and git_revision (from the build) and created
 // (creation_time()) in run.text, so every run file says what made it and when.
 void stamp_provenance(RunRecord& run);
