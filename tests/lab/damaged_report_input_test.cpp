@@ -7,56 +7,35 @@
 // "HDF5: infinite loop closing library" and a line of interface names: the
 // first copy here does.)
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
-#include <sstream>
 
-#include "engine/io/run_file.hpp"
+#include "tests/support/file_support.hpp"
 
 namespace demlab {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::pair<int, std::string> shell(const std::string& cmd) {
-  std::string out;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
 TEST(DamagedReportInput, RefusedWithDemlabsMessageOnly) {
   const fs::path dir = fs::temp_directory_path() / ("demlab_badreport_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  RunRecord rec;
-  rec.text["status"] = "complete";
-  rec.text["protocol"] = "synthetic";
-  rec.number["seed"] = 1;
-  for (int i = 0; i < 200; ++i) rec.add_row({{"time", i * 1e-3}, {"stress_axial", -1e6 * i}});
-  const fs::path good = dir / "good.h5";
-  write_run_file(good.string(), rec);
-  std::ifstream in(good, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string bytes = test::small_run_file(dir / "good.h5");
   ASSERT_GT(bytes.size(), 1000u);
 
   std::mt19937_64 rng(5);
   int refused = 0;
   for (int g = 0; g < 20; ++g) {
-    std::string b = bytes;
-    for (int n = 0; n < 8; ++n) b[rng() % b.size()] = static_cast<char>(rng() % 256);
+    const std::string b = test::flip_bytes(bytes, rng);
     const fs::path f = dir / ("flip_" + std::to_string(g) + ".h5");
     std::ofstream(f, std::ios::binary) << b;
     const auto [code, out] =
-        shell(std::string(DEMLAB_BINARY) + " report " + f.string() + " --out " + (dir / ("rep_" + std::to_string(g))).string());
+        test::shell(std::string(DEMLAB_BINARY) + " report " + f.string() + " --out " + (dir / ("rep_" + std::to_string(g))).string());
     SCOPED_TRACE(f.filename().string() + ":\n" + out);
     EXPECT_EQ(out.find("HDF5: infinite loop"), std::string::npos);
     EXPECT_EQ(out.find("HDF5-DIAG"), std::string::npos);  // the library's own error stack

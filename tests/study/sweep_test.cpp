@@ -22,6 +22,7 @@
 #include <thread>
 
 #include "engine/io/run_file.hpp"
+#include "tests/support/file_support.hpp"
 
 namespace demlab {
 namespace {
@@ -58,16 +59,7 @@ fs::path write_study(const fs::path& dir) {
   return f;
 }
 
-// Runs a shell command; returns its exit status and what it printed (stdout + stderr).
-std::pair<int, std::string> shell(const std::string& cmd) {
-  std::string out;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using test::shell;
 
 std::string sweep_cmd(const fs::path& study, const fs::path& out, const std::string& extra = "") {
   return std::string(DEMLAB_BINARY) + " sweep " + study.string() + " --out " + out.string() + " " + extra;

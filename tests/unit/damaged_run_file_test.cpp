@@ -12,6 +12,7 @@
 
 #include "engine/core/error.hpp"
 #include "engine/io/run_file.hpp"
+#include "tests/support/file_support.hpp"
 
 namespace demlab {
 namespace {
@@ -28,15 +29,7 @@ void write(const fs::path& p, const std::string& bytes) { std::ofstream(p, std::
 
 TEST(DamagedRunFiles, RefusedCleanly) {
   const fs::path dir = scratch();
-  RunRecord rec;
-  rec.text["status"] = "complete";
-  rec.text["protocol"] = "synthetic";
-  rec.number["seed"] = 1;
-  for (int i = 0; i < 200; ++i) rec.add_row({{"time", i * 1e-3}, {"stress_axial", -1e6 * i}});
-  const fs::path good = dir / "good.h5";
-  write_run_file(good.string(), rec);
-  std::ifstream in(good, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string bytes = test::small_run_file(dir / "good.h5");
   ASSERT_GT(bytes.size(), 1000u);
   
   int k = 0, truncated = 0;
@@ -58,8 +51,7 @@ TEST(DamagedRunFiles, RefusedCleanly) {
   std::mt19937_64 rng(5);
   int flips = 0, read_anyway = 0;
   for (int g = 0; g < 60; ++g) {
-    std::string b = bytes;
-    for (int n = 0; n < 8; ++n) b[rng() % b.size()] = static_cast<char>(rng() % 256);
+    const std::string b = test::flip_bytes(bytes, rng);
     const fs::path f = dir / ("flip_" + std::to_string(g) + ".h5");
     write(f, b);
     ++flips;
