@@ -136,12 +136,7 @@ void CellGrid<D>::find_pairs(const std::vector<Vec>& x, const std::vector<double
     block_pairs_.resize(blocks);
     block_row_.resize(blocks);
   }
-  auto rows = [&](int b) { find_rows(x, r, skin, b); };
-  if (pool) {
-    pool->run(blocks, rows);
-  } else {
-    for (int b = 0; b < blocks; ++b) rows(b);
-  }
+  for_each_block(pool, blocks, [&](int b) { find_rows(x, r, skin, b); });
   size_t total = 0;
   for (int b = 0; b < blocks; ++b) total += block_pairs_[b].size();
   out.resize(total);

@@ -15,6 +15,12 @@
 
 namespace demlab {
 
+// The first pair of a list sorted by particle i whose particle i is at least i.
+template <class P>
+size_t first_row(const std::vector<P>& list, int i) {
+  return std::lower_bound(list.begin(), list.end(), i, [](const P& p, int v) { return p.i < v; }) - list.begin();
+}
+
 inline uint64_t pair_key(const Pair& p) { return static_cast<uint64_t>(p.i) << 32 | static_cast<uint32_t>(p.j); }
 inline uint64_t pair_key(const WallPair& p) {
   return static_cast<uint64_t>(p.i) << 32 | static_cast<uint32_t>(p.wall);
@@ -111,7 +117,7 @@ struct ContactList {
       m.old_end = b + 1 == blocks ? pairs.size() : first_row(pairs, (b + 1) * kMergeRows);
       m.fresh_end = b + 1 == blocks ? fresh.size() : first_row(fresh, (b + 1) * kMergeRows);
     }
-    run_blocks(pool, blocks, [&](int b) { find_sources(fresh, blocks_[b]); });
+    for_each_block(pool, blocks, [&](int b) { find_sources(fresh, blocks_[b]); });
     size_t n = 0;
     for (int b = 0; b < blocks; ++b) {
       blocks_[b].out_begin = n;
@@ -119,7 +125,7 @@ struct ContactList {
     }
     new_pairs_.resize(n);
     new_history_.resize(n * static_cast<size_t>(stride));
-    run_blocks(pool, blocks, [&](int b) { copy_sources(fresh, blocks_[b]); });
+    for_each_block(pool, blocks, [&](int b) { copy_sources(fresh, blocks_[b]); });
     pairs.swap(new_pairs_);
     history.swap(new_history_);
   }
@@ -131,19 +137,6 @@ struct ContactList {
     size_t old_begin = 0, old_end = 0, fresh_begin = 0, fresh_end = 0, out_begin = 0;
     std::vector<int64_t> source;  // per new entry: old index, or ~index in fresh
   };
-
-  template <class F>
-  static void run_blocks(ThreadPool* pool, int blocks, F&& fn) {
-    if (pool) {
-      pool->run(blocks, fn);
-    } else {
-      for (int b = 0; b < blocks; ++b) fn(b);
-    }
-  }
-
-  static size_t first_row(const std::vector<P>& list, int i) {  // the first pair whose particle i is at least i
-    return std::lower_bound(list.begin(), list.end(), i, [](const P& p, int v) { return p.i < v; }) - list.begin();
-  }
 
   void find_sources(const std::vector<P>& fresh, MergeBlock& m) const {
     m.source.clear();

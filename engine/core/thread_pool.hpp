@@ -77,6 +77,17 @@ class ThreadPool {
   std::exception_ptr error_;
 };
 
+// fn(b) for every block b in [0, blocks): on the pool when there is one,
+// else inline in block order. The callers' results do not depend on which.
+template <class F>
+void for_each_block(ThreadPool* pool, int blocks, F&& fn) {
+  if (pool) {
+    pool->run(blocks, fn);
+  } else {
+    for (int b = 0; b < blocks; ++b) fn(b);
+  }
+}
+
 // Threads a new Simulation uses when none is asked for: the CLI's --threads,
 // 1 unless set. Results do not depend on it (see above).
 int default_threads();

@@ -359,7 +359,7 @@ void Simulation<D>::rebuild_contacts() {
   }
   gather_stale_ = true;
   x_at_build_.resize(p_.x.size());
-  parallel_blocks(blocks_of(p_.size(), kParticleBlock), [&](int blk) {
+  for_each_block(pool_.get(), blocks_of(p_.size(), kParticleBlock), [&](int blk) {
     const int begin = blk * kParticleBlock, end = std::min(p_.size(), begin + kParticleBlock);
     std::copy(p_.x.begin() + begin, p_.x.begin() + end, x_at_build_.begin() + begin);
   });
@@ -379,7 +379,7 @@ void Simulation<D>::find_wall_pairs() {
   if (std::none_of(wall_active_.begin(), wall_active_.end(), [](uint8_t a) { return a != 0; })) return;
   const int blocks = blocks_of(p_.size(), kParticleBlock);
   if (static_cast<int>(block_walls_.size()) < blocks) block_walls_.resize(blocks);
-  parallel_blocks(blocks, [&](int blk) {
+  for_each_block(pool_.get(), blocks, [&](int blk) {
     std::vector<WallPair>& out = block_walls_[blk];
     out.clear();
     const int end = std::min(p_.size(), (blk + 1) * kParticleBlock);
@@ -408,21 +408,11 @@ bool Simulation<D>::needs_rebuild() const {
 
 template <int D>
 template <class F>
-void Simulation<D>::parallel_blocks(int blocks, F&& fn) {
-  if (pool_) {
-    pool_->run(blocks, fn);
-  } else {
-    for (int b = 0; b < blocks; ++b) fn(b);
-  }
-}
-
-template <int D>
-template <class F>
 void Simulation<D>::particle_pass(F&& body) {
   const int n = p_.size();
   const int nb = blocks_of(n, kParticleBlock);
   block_sums_.assign(nb, BlockSums{});
-  parallel_blocks(nb, [&](int blk) {
+  for_each_block(pool_.get(), nb, [&](int blk) {
     BlockSums sum;  // a local, so that the sums can stay in registers
     const int end = std::min(n, (blk + 1) * kParticleBlock);
     for (int i = blk * kParticleBlock; i < end; ++i) body(i, sum);
@@ -522,11 +512,6 @@ int Simulation<D>::contact_block(int law, int i, int particle_blocks) {
 template <int D>
 void Simulation<D>::plan_contact_jobs(int particle_blocks) {
   jobs_.clear();
-  const auto first_row = [](const auto& pairs, int i) {  // the first pair whose particle i is at least i
-    return static_cast<int>(
-        std::lower_bound(pairs.begin(), pairs.end(), i, [](const auto& p, int v) { return p.i < v; }) -
-        pairs.begin());
-  };
   // In contact order: the one-thread scatter runs them in this order. With
   // one law (the usual case) the pool's shares of the jobs are then the
   // shares of the particle passes.
@@ -537,10 +522,10 @@ void Simulation<D>::plan_contact_jobs(int particle_blocks) {
       const std::vector<WallPair>& walls = laws_[k].wall_contacts.pairs;
       const ContactJob job{static_cast<int>(k),
                            contact_block(static_cast<int>(k), first, particle_blocks),
-                           first_row(pairs, first),
-                           first_row(pairs, last),
-                           first_row(walls, first),
-                           first_row(walls, last)};
+                           static_cast<int>(first_row(pairs, first)),
+                           static_cast<int>(first_row(pairs, last)),
+                           static_cast<int>(first_row(walls, first)),
+                           static_cast<int>(first_row(walls, last))};
       if (job.begin < job.end || job.wall_begin < job.wall_end) jobs_.push_back(job);
     }
   }
@@ -565,7 +550,7 @@ void Simulation<D>::contact_forces(LawTally& tally, bool instant) {
   if (gather_stale_ || gather != index_gather_ || static_cast<int>(late_start_.size()) != p_.size() + 1 ||
       index_contacts_ != contacts || index_walls_ != wall_contacts)
     build_force_index(gather, contacts, wall_contacts);
-  parallel_blocks(particle_blocks, [&](int blk) {
+  for_each_block(pool_.get(), particle_blocks, [&](int blk) {
     const int begin = blk * kParticleBlock, end = std::min(p_.size(), begin + kParticleBlock);
     std::fill(p_.f.begin() + begin, p_.f.begin() + end, Vec::Zero());
     std::fill(p_.t.begin() + begin, p_.t.begin() + end, T::ang_zero());
@@ -596,7 +581,7 @@ void Simulation<D>::contact_forces(LawTally& tally, bool instant) {
     }
   };
   if (gather) {
-    parallel_blocks(static_cast<int>(jobs_.size()), run_job);
+    for_each_block(pool_.get(), static_cast<int>(jobs_.size()), run_job);
   } else {  // the plain scatter, on one thread, in contact order
     for (int job = 0; job < static_cast<int>(jobs_.size()); ++job) run_job(job);
   }

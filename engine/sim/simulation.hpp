@@ -193,8 +193,6 @@ class Simulation {
   void set_unbalanced_ratio(double mean_resultant);
   void integrate(const LawTally& tally, bool instant);  // throws SimulationError at the first non-finite value
   std::string non_finite_state(int i) const;  // "force, velocity, ..." of particle i; "" if all finite
-  template <class F>
-  void parallel_blocks(int blocks, F&& fn);
   // body(i, sums) for every particle, in fixed blocks of particles run in
   // parallel; sums is the block's entry of block_sums_ (zeroed first).
   template <class F>
