@@ -66,8 +66,10 @@ if(NOT DEMLAB_GIT_REVISION)
 endif()
 configure_file(engine/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/engine/core/version.hpp @ONLY)
 
-# --- engine: particles, contacts, laws, integration, walls, I/O ---
-file(GLOB_RECURSE ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp materials/*.cpp)
+# --- engine: particles, contacts, the law interface and registry, integration, walls, I/O ---
+# It knows no contact law: the built-in laws are their own library (below),
+# so the linker enforces engine <- laws.
+file(GLOB_RECURSE ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp)
 add_library(demlab_engine STATIC ${ENGINE_SOURCES})
 target_include_directories(demlab_engine PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(demlab_engine PUBLIC Eigen3::Eigen ${HDF5_C_LIBRARIES} ZLIB::ZLIB nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
@@ -75,6 +77,16 @@ target_include_directories(demlab_engine PUBLIC ${HDF5_C_INCLUDE_DIRS})
 # The step loop's parallel passes use a std::thread pool (engine/core/thread_pool),
 # not OpenMP: ThreadSanitizer understands std::thread, and libgomp is not instrumented.
 target_link_libraries(demlab_engine PUBLIC Threads::Threads)
+
+# --- the built-in contact laws (materials/laws), added to the registry by register_builtin_laws ---
+file(GLOB LAW_SOURCES CONFIGURE_DEPENDS materials/laws/*.cpp)
+add_library(demlab_laws STATIC ${LAW_SOURCES})
+target_link_libraries(demlab_laws PUBLIC demlab_engine)
+
+# --- material files (materials/*.json): reading, checking against the law schema, writing ---
+file(GLOB MATERIAL_SOURCES CONFIGURE_DEPENDS materials/*.cpp)
+add_library(demlab_materials STATIC ${MATERIAL_SOURCES})
+target_link_libraries(demlab_materials PUBLIC demlab_engine)
 
 # --- report stage: extraction of macro properties, fits, gnuplot, report plugins ---
 file(GLOB REPORTS_SOURCES CONFIGURE_DEPENDS reports/*.cpp)
@@ -84,19 +96,19 @@ target_link_libraries(demlab_reports PUBLIC demlab_engine)
 # --- Lua: the embedded state, the engine bindings, the protocol library (lua/demlab/*.lua) ---
 file(GLOB LUA_SOURCES CONFIGURE_DEPENDS lua/*.cpp)
 add_library(demlab_lua STATIC ${LUA_SOURCES})
-target_link_libraries(demlab_lua PUBLIC demlab_engine PkgConfig::LUA)
+target_link_libraries(demlab_lua PUBLIC demlab_materials demlab_engine PkgConfig::LUA)
 target_compile_definitions(demlab_lua PRIVATE DEMLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # --- studies: sampling plans, sweeps, calibration (above the engine) ---
 file(GLOB_RECURSE STUDY_SOURCES CONFIGURE_DEPENDS study/*.cpp)
 add_library(demlab_study STATIC ${STUDY_SOURCES})
-target_link_libraries(demlab_study PUBLIC demlab_reports demlab_engine PkgConfig::LUA)
+target_link_libraries(demlab_study PUBLIC demlab_reports demlab_materials demlab_engine PkgConfig::LUA)
 target_compile_definitions(demlab_study PRIVATE DEMLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # --- the demlab command ---
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(demlab ${CLI_SOURCES})
-target_link_libraries(demlab PRIVATE demlab_lua demlab_reports demlab_engine demlab_study Boost::program_options)
+target_link_libraries(demlab PRIVATE demlab_lua demlab_reports demlab_study demlab_laws demlab_materials demlab_engine Boost::program_options)
 if(DEMLAB_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)
   target_link_libraries(demlab PRIVATE MPI::MPI_CXX)

@@ -14,6 +14,7 @@ int cmd_demo(int argc, char** argv);
 int cmd_sweep(int argc, char** argv);
 int cmd_calibrate(int argc, char** argv);
 int cmd_regress(int argc, char** argv);
+int cmd_laws(int argc, char** argv);
 // calibrate with a default material name, shared by demo.
 // missed_exit: the exit status when a target is missed (calibrate: 4; the
 // demo: 0, its job being the report, which says what was missed).

@@ -1,5 +1,6 @@
 // The demlab command: dispatches to the sub-commands in cli/cmd_*.cpp and
 // turns every error into a message on stderr and a non-zero exit.
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -8,6 +9,8 @@
 #include "engine/core/error.hpp"
 #include "engine/core/version.hpp"
 #include "engine/io/run_file.hpp"
+#include "engine/laws/registry.hpp"
+#include "materials/laws/builtin_laws.hpp"
 
 namespace {
 
@@ -25,6 +28,7 @@ const Command kCommands[] = {
     {"sweep", &demlab::cli::cmd_sweep, "Monte Carlo / stratified / Latin-hypercube studies (local jobs or MPI)"},
     {"regress", &demlab::cli::cmd_regress, "run a regression suite against its baselines (tests_lab/nightly), or update them"},
     {"bench", &demlab::cli::cmd_bench, "engine throughput benchmarks, one JSON line per case"},
+    {"laws", &demlab::cli::cmd_laws, "the contact laws and their parameters (units, bounds, radius scaling, groups)"},
 };
 
 void usage(std::ostream& os) {
@@ -37,6 +41,15 @@ void usage(std::ostream& os) {
 
 int main(int argc, char** argv) {
   demlab::skip_hdf5_exit_cleanup();  // before any HDF5 use
+  demlab::register_builtin_laws(demlab::law_registry());
+  if (const char* plugins = std::getenv("DEMLAB_LAW_PLUGINS")) {
+    try {
+      demlab::load_law_plugins(plugins);
+    } catch (const demlab::InputError& e) {
+      std::cerr << "demlab: error: DEMLAB_LAW_PLUGINS: " << e.what() << "\n";
+      return 2;
+    }
+  }
   if (argc < 2) {
     usage(std::cerr);
     return 2;

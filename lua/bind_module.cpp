@@ -102,17 +102,96 @@ int material(lua_State* L) {
   return 1;
 }
 
-int laws(lua_State* L) {
-  const auto& rows = contact_laws();
-  lua_createtable(L, static_cast<int>(rows.size()), 0);
-  for (size_t k = 0; k < rows.size(); ++k) {
+void push_schema(lua_State* L, const LawSchema& schema) {
+  lua_createtable(L, 0, 6);
+  lua_pushstring(L, schema.name);
+  lua_setfield(L, -2, "name");
+  lua_pushstring(L, schema.summary);
+  lua_setfield(L, -2, "summary");
+  lua_pushstring(L, describe(schema).c_str());
+  lua_setfield(L, -2, "help");
+  lua_createtable(L, 0, 2);
+  lua_pushboolean(L, schema.dim2);
+  lua_rawseti(L, -2, 2);
+  lua_pushboolean(L, schema.dim3);
+  lua_rawseti(L, -2, 3);
+  lua_setfield(L, -2, "dims");
+  lua_createtable(L, static_cast<int>(schema.params.size()), 0);
+  lua_createtable(L, 0, 8);  // roles: role name -> parameter name
+  for (size_t k = 0; k < schema.params.size(); ++k) {
+    const ParamSpec& p = schema.params[k];
+    lua_createtable(L, 0, 10);
+    const auto str = [&](const char* key, const char* v) {
+      lua_pushstring(L, v);
+      lua_setfield(L, -2, key);
+    };
+    const auto num = [&](const char* key, double v) {
+      lua_pushnumber(L, v);
+      lua_setfield(L, -2, key);
+    };
+    str("name", p.name);
+    str("unit", p.unit);
+    str("meaning", p.meaning);
+    str("kind", kind_name(p.kind));
+    str("role", role_name(p.role));
+    str("bounds", p.bounds.describe().c_str());
     lua_createtable(L, 0, 2);
-    lua_pushstring(L, rows[k].name);
-    lua_setfield(L, -2, "name");
-    lua_pushstring(L, rows[k].parameters);
-    lua_setfield(L, -2, "parameters");
+    lua_pushinteger(L, p.radius_exponent_2d);
+    lua_rawseti(L, -2, 2);
+    lua_pushinteger(L, p.radius_exponent_3d);
+    lua_rawseti(L, -2, 3);
+    lua_setfield(L, -2, "radius_exponent");
+    if (!p.required()) num("default", p.default_value);
+    if (!std::isnan(p.soft)) num("soft", p.soft);
+    lua_rawseti(L, -3, static_cast<lua_Integer>(k + 1));
+    if (p.role != ParamRole::none) {
+      lua_pushstring(L, p.name);
+      lua_setfield(L, -2, role_name(p.role));
+    }
+  }
+  lua_setfield(L, -3, "roles");
+  lua_setfield(L, -2, "params");
+  lua_createtable(L, static_cast<int>(schema.groups.size()), 0);
+  for (size_t k = 0; k < schema.groups.size(); ++k) {
+    lua_pushstring(L, schema.groups[k].name);
     lua_rawseti(L, -2, static_cast<lua_Integer>(k + 1));
   }
+  lua_setfield(L, -2, "groups");
+}
+
+// demlab.laws(): every registered law's schema, as demlab.law(name) gives it.
+int laws(lua_State* L) {
+  const auto& rows = law_registry().rows();
+  lua_createtable(L, static_cast<int>(rows.size()), 0);
+  for (size_t k = 0; k < rows.size(); ++k) {
+    push_schema(L, *rows[k].schema);
+    lua_rawseti(L, -2, static_cast<lua_Integer>(k + 1));
+  }
+  return 1;
+}
+
+// demlab.law(name): {name, summary, help, dims, params = {{name, unit,
+// meaning, kind, role, bounds, radius_exponent = {[2], [3]}, default, soft}},
+// roles = {normal_stiffness = "knc", ...}, groups = {"kt_knc", ...}}.
+int law(lua_State* L) {
+  push_schema(L, law_schema(to_string(L, 1, "law: name")));
+  return 1;
+}
+
+// demlab.micro_at_radius(material, dim, r_mean): the material's micro
+// parameters for a dim-D specimen of mean radius r_mean (materials/material_file.hpp).
+int micro_at_radius_l(lua_State* L) {
+  const std::string ctx = "micro_at_radius";
+  check_table(L, 1, ctx);
+  const int dim = static_cast<int>(to_integer(L, 2, ctx + ": dim"));
+  const double r_mean = to_finite(L, 3, ctx + ": r_mean");
+  if (dim != 2 && dim != 3) input_error(ctx, ": dim = ", dim, ", expected 2 or 3");
+  MaterialMicro m;
+  m.law = string_field_or(L, 1, "law", "", ctx);
+  m.reference_radius = number_field(L, 1, "reference_radius", ctx);
+  m.params = law_params_field(L, 1, ctx);
+  if (has_field(L, 1, "params_3d")) m.params_3d = law_params_field(L, 1, ctx, "params_3d");
+  push_params(L, micro_at_radius(m, dim, r_mean));
   return 1;
 }
 
@@ -453,6 +532,8 @@ const luaL_Reg kFunctions[] = {
     {"simulation", guarded<simulation>},
     {"material", guarded<material>},
     {"laws", guarded<laws>},
+    {"law", guarded<law>},
+    {"micro_at_radius", guarded<micro_at_radius_l>},
     {"sample_radii", guarded<sample_radii_l>},
     {"place_random", guarded<place_random_l>},
     {"lattice", guarded<lattice_l>},

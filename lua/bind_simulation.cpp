@@ -37,27 +37,6 @@ int check_index(int64_t i, int n, const char* kind) {
 
 // --- materials ---
 
-// The field 'params' of the table at idx: law parameter names to numbers.
-LawParams law_params_field(lua_State* L, int idx, const std::string& ctx) {
-  LawParams out;
-  lua_getfield(L, idx, "params");
-  if (!lua_istable(L, -1)) {
-    lua_pop(L, 1);
-    input_error(ctx, ": field 'params' expected a table of numbers");
-  }
-  lua_pushnil(L);
-  while (lua_next(L, -2) != 0) {
-    if (lua_type(L, -2) != LUA_TSTRING || lua_type(L, -1) != LUA_TNUMBER) {
-      lua_pop(L, 3);
-      input_error(ctx, ": field 'params' must map names to numbers");
-    }
-    out[lua_tostring(L, -2)] = lua_tonumber(L, -1);
-    lua_pop(L, 1);
-  }
-  lua_pop(L, 1);
-  return out;
-}
-
 template <int D>
 int add_material_(lua_State* L, Simulation<D>& s) {
   const std::string ctx = "add_material";

@@ -10,6 +10,7 @@
 
 #include "engine/core/dim.hpp"
 #include "engine/core/error.hpp"
+#include "engine/laws/contact_law.hpp"
 
 extern "C" {
 #include <lauxlib.h>
@@ -218,6 +219,41 @@ inline void check_keys(lua_State* L, int idx, std::initializer_list<const char*>
       input_error(ctx, ": unknown option '", key, "' (known: ", list, ")");
     }
   }
+}
+
+// The table at idx as law parameters: names to numbers.
+inline LawParams law_params_at(lua_State* L, int idx, const std::string& ctx) {
+  idx = lua_absindex(L, idx);
+  if (!lua_istable(L, idx)) input_error(ctx, ": expected a table of numbers");
+  LawParams out;
+  lua_pushnil(L);
+  while (lua_next(L, idx) != 0) {
+    if (lua_type(L, -2) != LUA_TSTRING || lua_type(L, -1) != LUA_TNUMBER) {
+      lua_pop(L, 2);
+      input_error(ctx, " must map names to numbers");
+    }
+    out[lua_tostring(L, -2)] = lua_tonumber(L, -1);
+    lua_pop(L, 1);
+  }
+  return out;
+}
+
+// The field `key` ('params' by default) of the table at idx as law parameters.
+inline LawParams law_params_field(lua_State* L, int idx, const std::string& ctx, const char* key = "params") {
+  lua_getfield(L, idx, key);
+  if (!lua_istable(L, -1)) {
+    lua_pop(L, 1);
+    input_error(ctx, ": field '", key, "' expected a table of numbers");
+  }
+  LawParams out;
+  try {
+    out = law_params_at(L, -1, ctx + ": field '" + key + "'");
+  } catch (...) {
+    lua_pop(L, 1);
+    throw;
+  }
+  lua_pop(L, 1);
+  return out;
 }
 
 }  // namespace demlab::lua

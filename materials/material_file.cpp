@@ -58,12 +58,11 @@ LawParams params_of(const json& v, const std::string& where, const char* key) {
   return p;
 }
 
-// The law checks its own keys and values (unknown parameter, missing one,
-// wrong sign); the message gains the file and the field.
-template <int D>
+// Checked against the law's schema (unknown parameter, missing one, out of
+// bounds); the message gains the file and the field.
 void check_law(const std::string& law, const LawParams& p, const std::string& where, const char* key) {
   try {
-    (void)make_law<D>(law, p, 1.0);
+    (void)checked_params(law_schema(law), p);
   } catch (const InputError& e) {
     input_error(where, ": field '", key, "': ", e.what());
   }
@@ -98,10 +97,10 @@ MaterialFile parse_material(const std::string& text, const std::string& origin) 
   }
   m.reference_radius = number_of(required(doc, "reference_radius", where), where, "reference_radius", true);
   m.params = params_of(required(doc, "params", where), where, "params");
-  check_law<2>(m.law, m.params, where, "params");
+  check_law(m.law, m.params, where, "params");
   if (doc.contains("params_3d")) {
     m.params_3d = params_of(doc["params_3d"], where, "params_3d");
-    check_law<3>(m.law, m.params_3d, where, "params_3d");
+    check_law(m.law, m.params_3d, where, "params_3d");
   }
   const json& macro = required(doc, "macro", where);
   if (!macro.is_object()) input_error(where, ": field 'macro' must be an object");
@@ -126,6 +125,16 @@ MaterialFile read_material_file(const std::string& path) {
   std::ostringstream os;
   os << in.rdbuf();
   return parse_material(os.str(), path);
+}
+
+LawParams micro_at_radius(const MaterialMicro& m, int dim, double r_mean) {
+  if (!(m.reference_radius > 0.0)) input_error("micro parameters: reference radius = ", m.reference_radius, " m, expected > 0");
+  if (!(r_mean > 0.0)) input_error("micro parameters: mean radius = ", r_mean, " m, expected > 0");
+  const LawSchema& schema = law_schema(m.law);
+  const bool from_2d = dim == 3 && m.params_3d.empty();
+  LawParams base = dim == 3 && !from_2d ? m.params_3d : m.params;
+  if (from_2d) base = times_thickness(schema, base, 2.0 * m.reference_radius);
+  return scaled_to_radius(schema, base, dim, r_mean / m.reference_radius);
 }
 
 MaterialFile default_material() { return parse_material(default_material_json(), "<embedded default>"); }

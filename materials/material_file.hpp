@@ -46,6 +46,20 @@ struct MaterialFile {
   MacroTargets macro;
 };
 
+// What the similarity scaling needs of a material (eq. 58-63).
+struct MaterialMicro {
+  std::string law;
+  double reference_radius = 0.0;
+  LawParams params, params_3d;  // params_3d empty: none in the file
+};
+
+// The micro parameters for a dim-D specimen of mean radius r_mean: each
+// parameter scaled from the reference radius by its law's radius exponent.
+// A 3D specimen of a material without params_3d starts from the 2D values
+// as a disc slice one diameter (2 R0) thick: a rough first guess for a
+// calibration, nothing more. Only the parameters given are returned.
+LawParams micro_at_radius(const MaterialMicro& m, int dim, double r_mean);
+
 // Throws InputError naming the origin (file) and the field.
 MaterialFile parse_material(const std::string& json_text, const std::string& origin);
 MaterialFile read_material_file(const std::string& path);

@@ -72,6 +72,7 @@ RunProperties extract(const RunRecord& run, const ExtractOptions& opt) {
   if (dim == run.number.end()) input_error(where(run), ": attribute 'dim' is missing, expected 2 or 3");
   if (dim->second != 2.0 && dim->second != 3.0) input_error(where(run), ": attribute 'dim' is ", dim->second, ", expected 2 or 3");
   p.dim = static_cast<int>(dim->second);
+  if (auto law = run.text.find("law"); law != run.text.end()) p.law = law->second;
   for (const auto& [key, value] : run.number) {
     if (key.rfind("param.", 0) == 0) p.params[key.substr(6)] = value;
     if (key.rfind("meta.", 0) == 0) p.meta[key.substr(5)] = value;

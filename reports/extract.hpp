@@ -54,6 +54,7 @@ struct RunProperties {
   int dim = 2;
   TestKind test = TestKind::compression;
   bool test_inferred = false;  // "test" attribute empty: inferred from the strain sign
+  std::string law;                       // the contact law's name ("" when the run file has none)
   std::map<std::string, double> params;  // param.<key> with the prefix dropped
   std::map<std::string, double> meta;    // meta.<key> with the prefix dropped
   double mean_radius = 0.0;              // meta.mean_radius [m], NaN when absent

@@ -6,15 +6,24 @@
 #include <map>
 
 #include "engine/core/error.hpp"
+#include "engine/laws/registry.hpp"
 
 namespace demlab {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double param(const RunProperties& r, const char* key) {
-  auto it = r.params.find(key);
-  return it == r.params.end() ? kNaN : it->second;
+// The run's micro parameter of a role in its law's schema; NaN when the law
+// is not registered here or has no parameter of that role.
+double param(const RunProperties& r, ParamRole role) {
+  for (const LawInfo& row : law_registry().rows()) {
+    if (r.law != row.name()) continue;
+    const ParamSpec* spec = row.schema->with_role(role);
+    if (!spec) return kNaN;
+    auto it = r.params.find(spec->name);
+    return it == r.params.end() ? kNaN : it->second;
+  }
+  return kNaN;
 }
 
 // One data point of an analytic relation: a compression run, or a
@@ -144,7 +153,7 @@ const EqSpec kEquations[] = {
      [](const Ctx& k) { return (Sc(k) - St(k)) * sc(k) / Ec(k) * k.gt.kt_kn; }, "E_Kn_vs_KT_Kn.tension",
      [](const Ctx& k) { return k.gt.kt_kn; }},
     {"115", "K_T = E_c/((σc − σt) R/R_n · σc/E_t)  [N/m² in 2D; × R, N/m, in 3D]", true,
-     [](const Ctx& k) { return param(*k.c, "kt"); },
+     [](const Ctx& k) { return param(*k.c, ParamRole::shear_stiffness); },
      [](const Ctx& k) {
        const double scale = k.c->dim == 3 ? k.c->mean_radius : 1.0;
        return Ec(k) * scale / ((Sc(k) - St(k)) * sc(k) / Et(k));
@@ -179,14 +188,15 @@ void summarise_errors(AnalyticCheck& a) {
 
 RunGroups groups_of(const RunProperties& r) {
   RunGroups g;
-  const double kn = param(r, r.test == TestKind::compression ? "knc" : "knt");
-  const double R = r.mean_radius, rn = param(r, "rn");
+  using R_ = ParamRole;
+  const double kn = param(r, r.test == TestKind::compression ? R_::normal_stiffness : R_::tension_stiffness);
+  const double R = r.mean_radius, rn = param(r, R_::tensile_strength);
   g.stiffness = r.E / kn * (r.dim == 3 ? R : 1.0);
   g.strength = r.peak_stress * R / rn * (r.dim == 3 ? R : 1.0);
-  g.kt_kn = param(r, "kt") / kn;
+  g.kt_kn = param(r, R_::shear_stiffness) / kn;
   g.kn_r_rn = kn * R / rn;
-  g.rt_rn = param(r, "rt") / rn;
-  g.knc_knt = param(r, "knc") / param(r, "knt");
+  g.rt_rn = param(r, R_::shear_strength) / rn;
+  g.knc_knt = param(r, R_::normal_stiffness) / param(r, R_::tension_stiffness);
   return g;
 }
 

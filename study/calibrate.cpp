@@ -1,4 +1,5 @@
 #include "study/calibrate.hpp"
+#include "engine/laws/registry.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -225,7 +226,7 @@ CalibrationResult calibrate(const MaterialFile& material, const CalibrationOptio
   };
   const std::string table_path = o.relation_table == "auto" ? shipped_relation_table(o.dim) : o.relation_table;
   if (!table_path.empty()) {
-    const RelationTable table = load_relation_table(table_path, R);
+    const RelationTable table = load_relation_table(table_path, R, material.law);
     const FirstGuess guess = first_guess(table, material, p);
     p = guess.params;
     nu_search.prior_slope = table.a[1];
@@ -257,7 +258,7 @@ CalibrationResult calibrate(const MaterialFile& material, const CalibrationOptio
     step.measured = mean_of(step.seeds);
     const Macro& m = step.measured;
     res.steps.push_back(step);
-    const auto g = micro_groups_of(p, R);
+    const auto g = micro_groups_of(law_schema(material.law), p, R);
     char line[256];
     std::snprintf(line, sizeof line, "%3d  %10.4g  %7.4f  %7.4f  %10.4g  %10.4g  %6.4f  %10.4g  %10.4g  %3d", it, p.at("knc"),
                   g.at("kt_knc"), g.at("rt_rn"), p.at("rn"), m.E, m.nu, m.sigma_c, m.sigma_t, runner.tests);

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/core/error.hpp"
+#include "engine/laws/registry.hpp"
 #include "engine/core/version.hpp"
 #include "engine/io/run_file.hpp"
 #include "reports/gnuplot.hpp"
@@ -123,7 +124,7 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
   j["tolerances"] = {{"E", o.tol_E}, {"nu_absolute", o.tol_nu}, {"sigma", o.tol_sigma}};
   const LawParams& p = o.dim == 3 ? res.calibrated.params_3d : res.calibrated.params;
   j["micro_parameters"] = p;
-  j["micro_groups"] = micro_groups_of(p, material.reference_radius);
+  j["micro_groups"] = micro_groups_of(law_schema(material.law), p, material.reference_radius);
   j["reference_radius"] = material.reference_radius;
   auto& its = j["iterations"] = nlohmann::ordered_json::array();
   for (const auto& s : res.steps)
@@ -154,7 +155,7 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
   for (const auto& [k, v] : p) md << "| " << k << " | " << g4(v) << " |\n";
   md << "\n## Iterations\n\n| it | knc | K_T/K_nc | R_T/R_n | rn | E | ν | σc | σt |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : res.steps) {
-    const auto g = micro_groups_of(s.params, material.reference_radius);
+    const auto g = micro_groups_of(law_schema(material.law), s.params, material.reference_radius);
     md << "| " << s.iteration << " | " << g4(s.params.at("knc")) << " | " << g4(g.at("kt_knc")) << " | " << g4(g.at("rt_rn"))
        << " | " << g4(s.params.at("rn")) << " | ";
     if (s.measured.ok)

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "engine/core/error.hpp"
+#include "engine/laws/registry.hpp"
 
 namespace demlab {
 namespace {
@@ -49,7 +50,25 @@ void least_squares(const std::vector<std::array<double, N>>& X, const std::vecto
 
 }  // namespace
 
-RelationTable load_relation_table(const std::string& path, double R) {
+namespace {
+
+// The names the law gives to the five parameters the relations are written in.
+struct RelationNames {
+  std::string knc, knt, kt, rn, rt;
+};
+
+RelationNames relation_names(const std::string& law) {
+  const LawSchema& s = law_schema(law);
+  const char* why = "the calibration relations";
+  return {s.need_role(ParamRole::normal_stiffness, why).name, s.need_role(ParamRole::tension_stiffness, why).name,
+          s.need_role(ParamRole::shear_stiffness, why).name, s.need_role(ParamRole::tensile_strength, why).name,
+          s.need_role(ParamRole::shear_strength, why).name};
+}
+
+}  // namespace
+
+RelationTable load_relation_table(const std::string& path, double R, const std::string& law) {
+  const RelationNames names = relation_names(law);
   std::ifstream in(path);
   if (!in) input_error("relation table '", path, "': cannot be read");
   std::string line;
@@ -57,9 +76,9 @@ RelationTable load_relation_table(const std::string& path, double R) {
   const auto head = split(line);
   std::map<std::string, size_t> col;
   for (size_t k = 0; k < head.size(); ++k) col[head[k]] = k;
-  const char* needed[] = {"knc", "kt", "rn", "rt", "compression.ok", "compression.E", "compression.nu",
-                          "compression.peak", "tension.ok", "tension.peak"};
-  for (const char* n : needed)
+  const std::string needed[] = {names.knc, names.kt, names.rn, names.rt, "compression.ok", "compression.E",
+                                "compression.nu", "compression.peak", "tension.ok", "tension.peak"};
+  for (const std::string& n : needed)
     if (!col.count(n)) input_error("relation table '", path, "': no column '", n, "' (expected a demlab sweep results.csv)");
 
   RelationTable t;
@@ -75,9 +94,9 @@ RelationTable load_relation_table(const std::string& path, double R) {
     const auto cells = split(line);
     const std::string where = "relation table '" + path + "' line " + std::to_string(line_no);
     if (cells.size() != head.size()) input_error(where, ": ", cells.size(), " cells, expected ", head.size());
-    auto v = [&](const char* n) { return number(cells[col.at(n)], where + " column '" + n + "'"); };
+    auto v = [&](const std::string& n) { return number(cells[col.at(n)], where + " column '" + n + "'"); };
     if (v("compression.ok") != 1.0 || v("tension.ok") != 1.0) continue;
-    const double knc = v("knc"), kt = v("kt"), rn = v("rn"), rt = v("rt");
+    const double knc = v(names.knc), kt = v(names.kt), rn = v(names.rn), rt = v(names.rt);
     const double E = v("compression.E"), n = v("compression.nu"), sc = std::abs(v("compression.peak")),
                  st = std::abs(v("tension.peak"));
     if (!(knc > 0 && kt > 0 && rn > 0 && rt > 0 && E > 0 && sc > 0 && st > 0 && std::isfinite(n))) continue;
@@ -118,14 +137,15 @@ FirstGuess first_guess(const RelationTable& t, const MaterialFile& m, const LawP
   if (!(e_k > 0) || !(s > 0))
     input_error("relation table '", t.path, "': the fitted E/K_nc (", e_k, ") or sigma_t R/R_n (", s,
                 ") is not positive at K_T/K_nc = ", std::exp(x), ", R_T/R_n = ", std::exp(y));
+  const RelationNames n = relation_names(m.law);
   LawParams p = start;
-  const double knc_knt = start.count("knc") && start.count("knt") ? start.at("knc") / start.at("knt") : 1.0;
+  const double knc_knt = start.count(n.knc) && start.count(n.knt) ? start.at(n.knc) / start.at(n.knt) : 1.0;
   const double R = m.reference_radius;
-  p["knc"] = g.E / e_k;
-  p["knt"] = p["knc"] / knc_knt;
-  p["kt"] = std::exp(x) * p["knc"];
-  p["rn"] = g.sigma_t * R / s;
-  p["rt"] = std::exp(y) * p["rn"];
+  p[n.knc] = g.E / e_k;
+  p[n.knt] = p[n.knc] / knc_knt;
+  p[n.kt] = std::exp(x) * p[n.knc];
+  p[n.rn] = g.sigma_t * R / s;
+  p[n.rt] = std::exp(y) * p[n.rn];
   out.params = p;
   out.kt_knc = std::exp(x);
   out.rt_rn = std::exp(y);

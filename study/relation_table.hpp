@@ -27,9 +27,11 @@ struct RelationTable {
   double reference_radius = 0.0;     // R of the table's material [m]
 };
 
-// Reads and fits a results.csv; InputError naming the file for a missing
-// file or column, a non-number, or fewer than 6 usable rows.
-RelationTable load_relation_table(const std::string& path, double reference_radius);
+// Reads and fits a results.csv of a sweep of `law`, whose columns bear the
+// law's names for the roles the relations are written in (normal, tension
+// and shear stiffness, tensile and shear strength); InputError naming the
+// file for a missing file or column, a non-number, or fewer than 6 usable rows.
+RelationTable load_relation_table(const std::string& path, double reference_radius, const std::string& law);
 
 struct FirstGuess {
   LawParams params;

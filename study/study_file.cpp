@@ -213,7 +213,7 @@ Study read_study_file(const std::string& path) {
       while (lua_next(L, vt)) {
         if (lua_type(L, -2) != LUA_TSTRING) input_error(at, ": entries must be group = {lo, hi}");
         const std::string g = lua_tostring(L, -2);
-        const auto& names = micro_group_names();
+        const auto names = all_micro_group_names();
         if (std::find(names.begin(), names.end(), g) == names.end()) {
           std::string known;
           for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;

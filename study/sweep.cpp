@@ -1,4 +1,5 @@
 #include "study/sweep.hpp"
+#include "engine/laws/registry.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -23,7 +24,6 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-const char* const kParams[] = {"knc", "knt", "kt", "rn", "rt", "mu"};
 const char* const kMacro[] = {"ok", "E_prime", "nu_prime", "E", "nu", "peak", "strain_at_peak", "elastic_limit_stress"};
 
 std::string sample_tag(int k) {
@@ -73,8 +73,7 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
   if (o.ranks < 1 || o.rank < 0 || o.rank >= o.ranks) input_error("sweep: rank ", o.rank, " of ", o.ranks);
   const int dim = study_dim(study, o);
   const MaterialFile base = study.material.empty() ? default_material() : read_material_file(study.material);
-  if (base.law != "cimne_bonded")
-    input_error("sweep: material '", base.name, "' uses law '", base.law, "'; the micro groups are those of cimne_bonded");
+  const LawSchema& law = law_schema(base.law);
   const LawParams& base_params = dim == 3 && !base.params_3d.empty() ? base.params_3d : base.params;
   const auto plan = sample_plan(study.factors, study.samples, study.method, study.seed);
   const SweepPaths paths = sweep_paths(study, o);
@@ -82,7 +81,7 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
 
   columns = {"sample"};
   for (const Factor& f : study.factors) columns.push_back(f.name);
-  for (const char* p : kParams) columns.push_back(p);
+  for (const ParamSpec& p : law.params) columns.push_back(p.name);  // the micro parameters of each sample
   for (const StudyProtocol& p : study.protocols)
     for (const char* m : kMacro) columns.push_back(p.label + "." + m);
 
@@ -109,7 +108,7 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
     mine.push_back(k);
     std::map<std::string, double> groups;
     for (size_t f = 0; f < study.factors.size(); ++f) groups[study.factors[f].name] = plan[k][f];
-    params[k] = apply_micro_groups(base_params, base.reference_radius, groups);
+    params[k] = apply_micro_groups(law, base_params, base.reference_radius, groups);
     MaterialFile m = base;
     m.name = base.name + "_" + sample_tag(k);
     (dim == 3 && !base.params_3d.empty() ? m.params_3d : m.params) = params[k];
@@ -153,7 +152,7 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
     row.sample = k;
     row.values.push_back(k);
     for (double v : plan[k]) row.values.push_back(v);
-    for (const char* p : kParams) row.values.push_back(params[k].count(p) ? params[k].at(p) : kNaN);
+    for (const ParamSpec& p : law.params) row.values.push_back(params[k].count(p.name) ? params[k].at(p.name) : kNaN);
     for (const StudyProtocol& p : study.protocols) {
       std::vector<double> m(std::size(kMacro), kNaN);
       m[0] = 0.0;

@@ -1,6 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Every test binary starts from tests/support/test_main.cpp: gtest's main
+# with the built-in contact laws registered first, as the demlab command does.
+add_library(demlab_test_main OBJECT support/test_main.cpp)
+target_link_libraries(demlab_test_main PUBLIC demlab_laws GTest::gtest)
+
 # One binary per test folder; each test is registered with ctest by name.
 # Libraries beyond the engine that a folder needs follow the label.
 # The fast tests, which the sanitizer builds run (./demlab.sh asan|tsan, and
@@ -11,7 +16,7 @@ function(demlab_test_folder name label)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*_test.cpp)
   if(sources)
     add_executable(${name}_tests ${sources})
-    target_link_libraries(${name}_tests PRIVATE ${ARGN} demlab_engine demlab_study GTest::gmock GTest::gtest_main)
+    target_link_libraries(${name}_tests PRIVATE ${ARGN} demlab_study demlab_laws demlab_materials demlab_engine demlab_test_main GTest::gmock GTest::gtest)
     gtest_discover_tests(${name}_tests PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
   endif()
 endfunction()
@@ -27,7 +32,7 @@ function(demlab_binary_test_folder name)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*_test.cpp)
   if(sources)
     add_executable(${name}_tests ${sources})
-    target_link_libraries(${name}_tests PRIVATE demlab_study demlab_engine GTest::gmock GTest::gtest_main)
+    target_link_libraries(${name}_tests PRIVATE demlab_study demlab_laws demlab_materials demlab_engine demlab_test_main GTest::gmock GTest::gtest)
     target_compile_definitions(${name}_tests PRIVATE DEMLAB_BINARY="$<TARGET_FILE:demlab>"
                                                      DEMLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     if(DEMLAB_MPI)

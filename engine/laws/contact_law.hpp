@@ -210,12 +210,18 @@ struct StiffnessEstimate {
 };
 
 using LawParams = std::map<std::string, double>;
+struct LawSchema;  // engine/laws/law_schema.hpp
 
 template <int D>
 class ContactLaw {
  public:
   virtual ~ContactLaw() = default;
   virtual std::string name() const = 0;
+  // The law's parameters: names, units, bounds, radius scaling, groups.
+  virtual const LawSchema& schema() const = 0;
+  // Pairs up to this gap are bonded when a protocol bonds with the law's own
+  // tolerance [m]; laws without bonds keep 0.
+  virtual double bonding_gap() const { return 0.0; }
   virtual int history_size() const { return 0; }
   virtual int wall_history_size() const { return 0; }
   // Index of a history slot that, when non-zero, keeps the contact alive when

@@ -813,10 +813,8 @@ int64_t Simulation<D>::create_bonds(double gap_tol) {
   // The candidate list only holds pairs closer than c_tol: widen it first if
   // the bonding tolerance reaches beyond.
   double widest = gap_tol;
-  for (const LawSlot& s : laws_) {
-    auto it = s.law->params().find("gap");
-    if (gap_tol < 0.0 && it != s.law->params().end()) widest = std::max(widest, it->second);
-  }
+  if (gap_tol < 0.0)
+    for (const LawSlot& s : laws_) widest = std::max(widest, s.law->bonding_gap());
   if (widest >= skin_) {
     skin_set_ = 1.5 * widest;
     skin_ = skin_set_;

@@ -16,6 +16,7 @@
 -- Bonded pairs deeper than Gap_c at bonding are a violation; during loading
 -- the loading module flags overlaps beyond Gap_c.
 local util = require "demlab.util"
+local materials = require "demlab.materials"
 
 local B = {}
 
@@ -31,8 +32,22 @@ B.defaults = {
 -- The bounds of §4.4 for the specimen's micro parameters and macro targets.
 function B.bounds(spec, o)
   o = util.options("bonding.bounds", B.defaults, o)
-  local m, macro = spec.micro, spec.material.macro
-  assert(m.rn and m.knt and m.rt and m.kt, "gap checks need the cimne_bonded parameters rn, knt, rt, kt")
+  local macro = spec.material.macro
+  local roles = materials.roles(spec.material)
+  -- A law without a tension stiffness is as stiff in tension as in
+  -- compression; one without a tangential spring has no shear bound.
+  local function micro(role, fallback)
+    local v = roles[role] and spec.micro[roles[role]]
+    if v == nil then v = fallback end
+    if v == nil then
+      error(string.format("bonding: the gap checks of §4.4 need the law's %s parameter; law '%s' has none",
+        role, spec.material.law), 3)
+    end
+    return v
+  end
+  local kn = micro("normal_stiffness")
+  local m = {rn = micro("tensile_strength"), knt = micro("tension_stiffness", kn), rt = micro("shear_strength", 0),
+    kt = micro("shear_stiffness", 0)}
   local d = 2 * spec.r_mean
   local b = {}
   b.d = d
@@ -42,7 +57,8 @@ function B.bounds(spec, o)
   b.eps_c_el = macro.sigma_c / macro.E
   b.lower_c = b.eps_c_el * d                     -- ε_el,c d [m]
   b.upper_c = d
-  b.gap_s = m.rt / m.kt                          -- R_T / K_T [m]
+  -- R_T / K_T [m]; without a tangential spring no shear force builds up, and no bound applies
+  b.gap_s = m.kt > 0 and m.rt / m.kt or nil
   -- The automatic Gap_t depends on the macro targets only (3/4 of the upper
   -- bound), so that the bonds made on a seed's packing are the same for every
   -- micro parameter set; the middle of the bounds only if R_n/K_nt is above it.
@@ -83,7 +99,7 @@ function B.check(spec, opts)
     violate("compression: Gap_c = %.4g m outside (eps_el,c (r_i+r_j), r_i+r_j) = (%.4g, %.4g) m", b.gap_c, b.lower_c,
       b.upper_c)
   end
-  if not (b.gap_s < b.gap_c) then
+  if b.gap_s and not (b.gap_s < b.gap_c) then
     violate("shear: Gap_s = R_T/K_T = %.4g m is not below Gap_c = %.4g m (a compressed bond would not fail in shear " ..
       "before the particles interpenetrate beyond the compression bound)", b.gap_s, b.gap_c)
   end
@@ -97,7 +113,11 @@ function B.check(spec, opts)
   }
   util.say("gap check", "tension  R_n/K_nt = %.4g m < Gap_t = %.4g m <= eps_t,max d = %.4g m", b.elastic_t, b.gap_t, b.upper_t)
   util.say("gap check", "compress eps_el,c d = %.4g m < Gap_c = %.4g m < d = %.4g m", b.lower_c, b.gap_c, b.upper_c)
-  util.say("gap check", "shear    Gap_s = R_T/K_T = %.4g m (< Gap_c)", b.gap_s)
+  if b.gap_s then
+    util.say("gap check", "shear    Gap_s = R_T/K_T = %.4g m (< Gap_c)", b.gap_s)
+  else
+    util.say("gap check", "shear    K_T = 0: no tangential spring, no shear bound")
+  end
   util.say("gap check", "%d pairs to bond, gaps %.4g .. %.4g m (mean %.4g m); %d pairs above their own tension bound",
     report.pairs, report.gap_min, report.gap_max, report.gap_mean, over_t)
   for _, msg in ipairs(v) do util.say("gap check", "VIOLATION %s", msg) end

@@ -3,45 +3,23 @@
 --
 -- A material file states its micro parameters for a reference mean radius
 -- R0. The dimensional analysis of the monograph (eq. 58–63) says the
--- response depends on the micro parameters only through K_T/K_nc,
--- K_nc/K_nt, K_nc R/R_n, R_T/R_n, gap/R, μ. So at another mean radius R the
--- same macro response needs, with s = R/R0:
---   2D (per unit thickness): K unchanged [N/m²], R_n, R_T × s [N/m], gap × s
---   3D:                      K × s [N/m],       R_n, R_T × s² [N],  gap × s
--- Laws other than cimne_bonded are used unscaled.
+-- response depends on the micro parameters only through dimensionless
+-- groups, so at another mean radius R the same macro response needs each
+-- parameter scaled by (R/R0)^e, e its law's radius exponent (`demlab laws`
+-- lists them: for cimne_bonded K ∝ R in 3D, R_n ∝ R in 2D and R² in 3D).
 local util = require "demlab.util"
 
 local M = {}
 
-local stiff = {knc = true, knt = true, kt = true}
-local strength = {rn = true, rt = true}
-
 -- The micro parameters of `mat` for a dim-D specimen of mean radius r_mean.
 function M.micro(mat, dim, r_mean)
-  local base, from_2d = mat.params, false
-  if dim == 3 then
-    if mat.params_3d then base = mat.params_3d else from_2d = true end
-  end
-  local out = util.copy(base)
-  if mat.law ~= "cimne_bonded" then return out end
-  local r0 = mat.reference_radius
-  if from_2d then
-    -- No 3D first guess in the file: treat a sphere as a disc slice one
-    -- diameter thick (a rough start for a calibration, nothing more).
-    for k in pairs(stiff) do if out[k] then out[k] = out[k] * 2 * r0 end end
-    for k in pairs(strength) do if out[k] then out[k] = out[k] * 2 * r0 end end
-  end
-  local s = r_mean / r0
-  for k, v in pairs(out) do
-    if stiff[k] then
-      out[k] = dim == 3 and v * s or v
-    elseif strength[k] then
-      out[k] = dim == 3 and v * s * s or v * s
-    elseif k == "gap" then
-      out[k] = v * s
-    end
-  end
-  return out
+  return demlab.micro_at_radius(mat, dim, r_mean)
+end
+
+-- The names the material's law gives to the roles of its parameters
+-- ({normal_stiffness = "knc", ...}; a role the law lacks is nil).
+function M.roles(mat)
+  return demlab.law(mat.law).roles
 end
 
 -- A modulus from a normal stiffness [Pa]: K itself in 2D (per unit

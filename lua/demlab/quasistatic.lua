@@ -38,7 +38,9 @@ function Q.velocity(spec, opts)
     error("quasistatic.velocity: mode = '" .. tostring(o.mode) .. "', expected 'compression' or 'tension'", 2)
   end
   local rho = spec.material.density
-  local k_micro = tension and (m.knt or m.knc) or m.knc
+  local roles = materials.roles(spec.material)
+  local kn = m[roles.normal_stiffness]
+  local k_micro = tension and (m[roles.tension_stiffness] or kn) or kn
   local E = tension and macro.E_tension or macro.E
   local sigma = tension and macro.sigma_t or macro.sigma_c
   local K

@@ -76,13 +76,17 @@ function S.generate(opts)
   -- every micro parameter set tried on it (a calibration then compares
   -- parameters on one specimen, not on a new one each time): K ≈ E (2D,
   -- per unit thickness) or E R̄ (3D), times soft_compaction.
+  -- The law's schema says which stiffnesses soften, and by what share.
+  local law = demlab.law(o.material.law)
+  local roles = law.roles
   local soft = {}
-  if micro.mu ~= nil then soft.mu = o.mu_compaction end
+  if roles.friction and micro[roles.friction] ~= nil then soft[roles.friction] = o.mu_compaction end
   local E = o.material.macro and o.material.macro.E
-  local k_soft = E and E > 0 and o.material.law == "cimne_bonded"
+  local k_soft = E and E > 0 and roles.normal_stiffness
     and (dim == 3 and E * r_mean or E) * o.soft_compaction or nil
-  for _, k in ipairs{"knc", "knt", "kt"} do
-    if micro[k] then soft[k] = k_soft and (k == "kt" and 0.3 * k_soft or k_soft) or micro[k] * o.soft_compaction end
+  for _, p in ipairs(law.params) do
+    local v = micro[p.name]
+    if p.soft and v then soft[p.name] = k_soft and p.soft * k_soft or v * o.soft_compaction end
   end
   local mat_compaction = materials.add(sim, o.material, micro, o.material.name .. "#compaction", soft)
   sim:add_particles{positions = positions, radii = radii, material = mat_compaction}
@@ -98,7 +102,7 @@ function S.generate(opts)
     sim = sim, dim = dim, axis = dim, lateral = lateral, material = o.material, micro = micro,
     mat_test = mat_test, mat_compaction = mat_compaction, walls = walls, r_mean = r_mean,
     n = #radii, seed = o.seed, thickness = o.thickness, solid = solid, soft_compaction = o.soft_compaction,
-    knc_compaction = soft.knc, shape = o.shape,
+    knc_compaction = roles.normal_stiffness and soft[roles.normal_stiffness], shape = o.shape,
   }
   if o.shape ~= "prism" and o.shape ~= "cylinder" then
     error("specimen.generate: shape = '" .. tostring(o.shape) .. "', expected 'prism' or 'cylinder'", 2)

@@ -162,7 +162,9 @@ function U.load(spec, opts)
   local label = o.label ~= "" and o.label or o.mode
   -- a boundary started at V at once sends a stress step √(ρK) V through the
   -- specimen; accelerate over a few wave transits instead
-  local k_mod = spec.micro.knc and require("demlab.materials").modulus(spec.micro.knc, dim, spec.r_mean) or E_target
+  local materials = require "demlab.materials"
+  local kn = spec.micro[materials.roles(spec.material).normal_stiffness]
+  local k_mod = kn and materials.modulus(kn, dim, spec.r_mean) or E_target
   local transit = L0 * math.sqrt(spec.material.density / k_mod)
   local ramp_steps = o.ramp * transit / dt
   local function set_speed(f)

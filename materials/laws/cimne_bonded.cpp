@@ -1,27 +1,77 @@
 #include "materials/laws/cimne_bonded.hpp"
 
 #include <cmath>
+#include <limits>
 #include <utility>
 
-#include "engine/laws/law_params.hpp"
+#include "engine/core/error.hpp"
 
 namespace demlab {
 
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr ParamBounds kPositive{0.0, kInf, true, false};
+constexpr ParamBounds kNonNegative{0.0, kInf, false, false};
+constexpr const char* kStiffnessUnit = "N/m^2 per unit thickness (2D), N/m (3D)";
+constexpr const char* kStrengthUnit = "N/m per unit thickness (2D), N (3D)";
+
+}  // namespace
+
+const LawSchema& cimne_bonded_schema() {
+  using K = ParamKind;
+  using R = ParamRole;
+  static const LawSchema schema{
+      "cimne_bonded",
+      "linear bonded springs with brittle bonds, Coulomb friction and a normal dashpot (monograph 3.6)",
+      true,
+      true,
+      {
+          {"knc", kStiffnessUnit, "normal stiffness in compression K_nc", K::stiffness, R::normal_stiffness, 0, 1,
+           kRequired, kPositive, 1.0},
+          {"knt", kStiffnessUnit, "normal stiffness in tension K_nt (bonded)", K::stiffness, R::tension_stiffness, 0, 1,
+           kRequired, kPositive, 1.0},
+          // K_T = 0 is a pure normal-spring network: a valid model, if a soft one.
+          {"kt", kStiffnessUnit, "tangential stiffness K_T", K::stiffness, R::shear_stiffness, 0, 1, kRequired,
+           kNonNegative, 0.3},
+          {"rn", kStrengthUnit, "bond strength in tension R_n", K::strength, R::tensile_strength, 1, 2, kRequired,
+           kNonNegative},
+          {"rt", kStrengthUnit, "bond strength in shear R_T", K::strength, R::shear_strength, 1, 2, kRequired,
+           kNonNegative},
+          {"mu", "-", "Coulomb friction coefficient of unbonded contacts", K::ratio, R::friction, 0, 0, kRequired,
+           kNonNegative},
+          {"xi", "-", "contact damping, fraction of critical (eq. 38-40)", K::ratio, R::contact_damping, 0, 0, 0.0,
+           ParamBounds{0.0, 0.999, false, false}},
+          {"gap", "m", "bonding gap tolerance: pairs closer than this are bonded", K::length, R::bonding_gap, 1, 1, 0.0,
+           kNonNegative},
+      },
+      {
+          {"kt_knc", "K_T/K_nc, which mostly sets nu", "kt", "knc", 0, "kt"},
+          {"knc_knt", "K_nc/K_nt, the tension-compression asymmetry", "knc", "knt", 0, "knt"},
+          {"knc_r_rn", "K_nc R/R_n, which sets the strengths sigma R/R_n", "knc", "rn", 1, "rn"},
+          {"rt_rn", "R_T/R_n, which sets sigma_c/sigma_t", "rt", "rn", 0, "rt"},
+      }};
+  return schema;
+}
+
 template <int D>
 CimneBonded<D>::CimneBonded(const LawParams& params, double thickness) : params_(params) {
-  ParamReader in("cimne_bonded", params, {"knc", "knt", "kt", "rn", "rt", "mu", "xi", "gap"});
-  knc_ = in.positive("knc") * thickness;
-  knt_ = in.positive("knt") * thickness;
-  kt_ = in.positive("kt") * thickness;
-  rn_ = in.non_negative("rn") * thickness;
-  rt_ = in.non_negative("rt") * thickness;
-  mu_ = in.non_negative("mu");
-  xi_ = in.in_range_or("xi", 0.0, 0.999, 0.0);
-  gap_ = in.non_negative_or("gap", 0.0);
+  const LawSchema& schema = cimne_bonded_schema();
+  const LawParams in = checked_params(schema, params);
+  const auto get = [&](const char* key) { return param(schema, in, key); };
+  knc_ = get("knc") * thickness;
+  knt_ = get("knt") * thickness;
+  kt_ = get("kt") * thickness;
+  rn_ = get("rn") * thickness;
+  rt_ = get("rt") * thickness;
+  mu_ = get("mu");
+  xi_ = get("xi");
+  gap_ = get("gap");
   hide_ = rn_ / knc_;
   half_inv_knc_ = 0.5 / knc_;
   half_inv_knt_ = 0.5 / knt_;
-  half_inv_kt_ = 0.5 / kt_;
+  // No tangential spring stores no energy (and 0 · ∞ would be NaN).
+  half_inv_kt_ = kt_ > 0.0 ? 0.5 / kt_ : 0.0;
 }
 
 namespace {

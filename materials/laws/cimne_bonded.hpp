@@ -13,8 +13,11 @@
 // contact point in each body's frame at bonding (eq. 42), and the friction
 // spring (world frame, force on i).
 #include "engine/laws/contact_law.hpp"
+#include "engine/laws/law_schema.hpp"
 
 namespace demlab {
+
+const LawSchema& cimne_bonded_schema();
 
 template <int D>
 class CimneBonded final : public ContactLaw<D> {
@@ -24,6 +27,8 @@ class CimneBonded final : public ContactLaw<D> {
   CimneBonded(const LawParams& params, double thickness);
 
   std::string name() const override { return "cimne_bonded"; }
+  const LawSchema& schema() const override { return cimne_bonded_schema(); }
+  double bonding_gap() const override { return gap_; }
   int history_size() const override { return kHist; }
   int wall_history_size() const override { return D; }
   int persistent_slot() const override { return 0; }

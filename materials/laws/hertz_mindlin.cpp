@@ -2,18 +2,44 @@
 
 #include <cmath>
 
-#include "engine/laws/law_params.hpp"
+#include <limits>
+
+#include "engine/core/error.hpp"
 
 namespace demlab {
+
+const LawSchema& hertz_mindlin_schema() {
+  using K = ParamKind;
+  using R = ParamRole;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  // The particles' elastic constants are material properties: no radius scaling.
+  static const LawSchema schema{
+      "hertz_mindlin",
+      "unbonded Hertz-Mindlin spheres with Coulomb friction and restitution damping",
+      false,
+      true,
+      {
+          {"E", "Pa", "Young's modulus of the particles", K::modulus, R::none, 0, 0, kRequired,
+           ParamBounds{0.0, inf, true, false}},
+          {"nu", "-", "Poisson's ratio of the particles", K::ratio, R::none, 0, 0, kRequired,
+           ParamBounds{-0.99, 0.499, false, false}},
+          {"mu", "-", "Coulomb friction coefficient", K::ratio, R::friction, 0, 0, kRequired,
+           ParamBounds{0.0, inf, false, false}},
+          {"e", "-", "coefficient of restitution", K::ratio, R::none, 0, 0, 1.0, ParamBounds{1e-6, 1.0, false, false}},
+      },
+      {}};
+  return schema;
+}
 
 template <int D>
 HertzMindlin<D>::HertzMindlin(const LawParams& params, double) : params_(params) {
   if constexpr (D == 2) input_error("contact law 'hertz_mindlin' is for spheres (3D) only; use cimne_bonded in 2D");
-  ParamReader in("hertz_mindlin", params, {"E", "nu", "mu", "e"});
-  const double E = in.positive("E");
-  const double nu = in.in_range("nu", -0.99, 0.499);
-  mu_ = in.non_negative("mu");
-  const double e = in.in_range_or("e", 1e-6, 1.0, 1.0);
+  const LawSchema& schema = hertz_mindlin_schema();
+  const LawParams in = checked_params(schema, params);
+  const double E = param(schema, in, "E");
+  const double nu = param(schema, in, "nu");
+  mu_ = param(schema, in, "mu");
+  const double e = param(schema, in, "e");
   e_star_ = E / (2.0 * (1.0 - nu * nu));
   g_star_ = E / (4.0 * (2.0 - nu) * (1.0 + nu));
   e_star_wall_ = 2.0 * e_star_;

@@ -6,8 +6,11 @@
 // shares nothing with the CIMNE law but the batch signature.
 // History: the friction spring F_T (D), world frame, force on i.
 #include "engine/laws/contact_law.hpp"
+#include "engine/laws/law_schema.hpp"
 
 namespace demlab {
+
+const LawSchema& hertz_mindlin_schema();
 
 template <int D>
 class HertzMindlin final : public ContactLaw<D> {
@@ -15,6 +18,7 @@ class HertzMindlin final : public ContactLaw<D> {
   HertzMindlin(const LawParams& params, double thickness);
 
   std::string name() const override { return "hertz_mindlin"; }
+  const LawSchema& schema() const override { return hertz_mindlin_schema(); }
   int history_size() const override { return D; }
   int wall_history_size() const override { return D; }
   void compute(ContactBatch<D>& batch) const override;

@@ -31,7 +31,7 @@ set(dict_run_file "")
 foreach(target material study run_file)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
-  target_link_libraries(fuzz_${target} PRIVATE demlab_engine)
+  target_link_libraries(fuzz_${target} PRIVATE demlab_study demlab_laws demlab_materials demlab_engine)
   set(env "ASAN_OPTIONS=detect_leaks=1:abort_on_error=0"
           "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1"
           "LSAN_OPTIONS=suppressions=${LSAN_SUPP}:print_suppressions=0"

@@ -7,10 +7,12 @@
 #include <cstdint>
 #include <string>
 
+#include "materials/laws/builtin_laws.hpp"
 #include "study/study_file.hpp"
 #include "tests/fuzz/fuzz_common.hpp"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  demlab::register_builtin_laws(demlab::law_registry());
   namespace fs = std::filesystem;
   const fs::path& d = demlab::fuzz::scratch();
   for (const char* p : {"p.lua", "q.lua"}) std::ofstream(d / p) << "-- protocol\n";

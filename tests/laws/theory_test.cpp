@@ -315,10 +315,12 @@ std::vector<BadParam> bad_params() {
     p.erase(k);
     return p;
   };
-  for (const char* k : {"knc", "knt", "kt"}) {
+  for (const char* k : {"knc", "knt"}) {
     out.push_back({"cimne_bonded", with(cimne, k, -1), {cat("'", k, "' = -1"), "expected > 0"}});
     out.push_back({"cimne_bonded", with(cimne, k, 0), {cat("'", k, "' = 0"), "expected > 0"}});
   }
+  // K_T = 0 is a pure normal-spring network, admitted (tests/laws/schema_test.cpp)
+  out.push_back({"cimne_bonded", with(cimne, "kt", -1), {"'kt' = -1", "expected >= 0"}});
   for (const char* k : {"knc", "knt", "kt", "rn", "rt", "mu"})
     out.push_back({"cimne_bonded", without(cimne, k), {cat("missing parameter '", k, "'")}});
   for (const char* k : {"rn", "rt", "mu", "gap"})

@@ -17,6 +17,7 @@ RunProperties run(TestKind test, double kt, double nu, double E, double peak, do
   r.source = cat(test_name(test), "_kt", kt, "_rt", rt, ".h5");
   r.dim = dim;
   r.test = test;
+  r.law = "cimne_bonded";  // the groups read the parameters by their role in the law
   r.params = {{"knc", 1e10}, {"knt", 0.8e10}, {"kt", kt}, {"rn", 1e4}, {"rt", rt}, {"mu", 0.5}};
   r.mean_radius = 1e-3;
   r.E = E;

@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "engine/io/run_file.hpp"
+#include "engine/laws/registry.hpp"
 #include "materials/material_file.hpp"
 #include "materials/material_write.hpp"
 #include "reports/extract.hpp"
@@ -88,7 +89,7 @@ TEST(Calibrate, RecoversASyntheticTarget) {
   // (From the factor-2 guess itself it can land on another branch — ν
   // raised by early shear-bond failure at K_T/K_nc ≈ 0.11, R_T/R_n ≈ 19 —
   // where σc/σt stays at 2.6 against the truth's 3.3: measured, not hidden.)
-  target.params = apply_micro_groups(truth.params, truth.reference_radius,
+  target.params = apply_micro_groups(law_schema(truth.law), truth.params, truth.reference_radius,
                                      {{"knc", 3e10}, {"kt_knc", 0.5}, {"knc_r_rn", 1000.0}, {"rt_rn", 1.5}});
   target.params["knt"] = 3e10;
   CalibrationOptions o = small_options(dir / "run");

@@ -43,7 +43,7 @@ fs::path write_table(const std::string& name, int rows, bool one_failed = false)
 }
 
 TEST(RelationTable, FitsTheLawsItWasWrittenFrom) {
-  const RelationTable t = load_relation_table(write_table("exact", 12, true).string(), R);
+  const RelationTable t = load_relation_table(write_table("exact", 12, true).string(), R, "cimne_bonded");
   EXPECT_EQ(t.rows, 11);  // the failed row is left out
   EXPECT_NEAR(t.a[0], 0.3, 1e-9);
   EXPECT_NEAR(t.a[1], -0.1, 1e-9);
@@ -54,9 +54,10 @@ TEST(RelationTable, FitsTheLawsItWasWrittenFrom) {
 }
 
 TEST(RelationTable, FirstGuessInvertsToTheTarget) {
-  const RelationTable t = load_relation_table(write_table("invert", 12).string(), R);
+  const RelationTable t = load_relation_table(write_table("invert", 12).string(), R, "cimne_bonded");
   // Target made by hand at x = −1, y = 1: ν = 0.4, E = 0.4 · 3e10, σt = 0.42 · 5e4 / R, σc/σt = e^1.25.
   MaterialFile m;
+  m.law = "cimne_bonded";
   m.reference_radius = R;
   m.macro.nu = 0.4;
   m.macro.E = 0.4 * 3e10;
@@ -79,26 +80,26 @@ TEST(RelationTable, FirstGuessInvertsToTheTarget) {
 }
 
 TEST(RelationTable, BadTablesAreNamed) {
-  EXPECT_THAT([] { load_relation_table("/nonexistent/rel.csv", R); },
+  EXPECT_THAT([] { load_relation_table("/nonexistent/rel.csv", R, "cimne_bonded"); },
               ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("/nonexistent/rel.csv")));
   const fs::path few = write_table("few", 5);
-  EXPECT_THAT([&] { load_relation_table(few.string(), R); },
+  EXPECT_THAT([&] { load_relation_table(few.string(), R, "cimne_bonded"); },
               ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("expected >= 6")));
   const fs::path bad = fs::temp_directory_path() / ("demlab_reltab_" + std::to_string(::getpid()) + "_bad.csv");
   std::ofstream(bad) << "knc,kt,rn,rt,compression.ok,compression.E,compression.nu,compression.peak,tension.ok,tension.peak\n"
                      << "1,0.5,abc,1,1,1,0.3,1,1,1\n";
-  EXPECT_THAT([&] { load_relation_table(bad.string(), R); },
+  EXPECT_THAT([&] { load_relation_table(bad.string(), R, "cimne_bonded"); },
               ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("line 2 column 'rn': 'abc' is not a number")));
   const fs::path nocol = fs::temp_directory_path() / ("demlab_reltab_" + std::to_string(::getpid()) + "_nocol.csv");
   std::ofstream(nocol) << "knc,kt\n1,2\n";
-  EXPECT_THAT([&] { load_relation_table(nocol.string(), R); },
+  EXPECT_THAT([&] { load_relation_table(nocol.string(), R, "cimne_bonded"); },
               ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("no column 'rn'")));
 }
 
 TEST(RelationTable, TheShippedTableLoads) {
   const std::string p = shipped_relation_table(2);
   ASSERT_FALSE(p.empty());
-  const RelationTable t = load_relation_table(p, R);
+  const RelationTable t = load_relation_table(p, R, "cimne_bonded");
   EXPECT_GE(t.rows, 12);
   EXPECT_LT(t.a[1], 0.0);  // ν falls as K_T/K_nc rises (eq. 107)
 }
