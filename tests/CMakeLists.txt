@@ -23,6 +23,15 @@ endfunction()
 
 demlab_test_folder(unit unit)
 demlab_test_folder(laws laws)
+# An example contact-law plugin: one file (tests/laws/plugin/central_bond.cpp)
+# built as a shared library and loaded by path, as a third party's would be.
+# It compiles the schema helpers it uses into itself (the engine's static
+# library is not position-independent).
+add_library(demlab_example_law MODULE laws/plugin/central_bond.cpp ${CMAKE_SOURCE_DIR}/engine/laws/law_schema.cpp)
+target_include_directories(demlab_example_law PRIVATE ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(demlab_example_law PRIVATE Eigen3::Eigen)
+target_compile_definitions(laws_tests PRIVATE DEMLAB_EXAMPLE_LAW="$<TARGET_FILE:demlab_example_law>")
+add_dependencies(laws_tests demlab_example_law)
 target_compile_definitions(unit_tests PRIVATE DEMLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")  # fuzz_findings_test: tests/fuzz/regressions
 demlab_test_folder(reports reports demlab_reports)
 
@@ -44,6 +53,8 @@ function(demlab_binary_test_folder name)
 endfunction()
 demlab_binary_test_folder(study)
 demlab_binary_test_folder(lab)
+target_compile_definitions(lab_tests PRIVATE DEMLAB_EXAMPLE_LAW="$<TARGET_FILE:demlab_example_law>")
+add_dependencies(lab_tests demlab_example_law)
 demlab_binary_test_folder(checkpoint)  # kill -9 / SIGTERM and --restart
 demlab_test_folder(lua lua demlab_lua)
 add_subdirectory(lua)  # protocol runs through the demlab binary
