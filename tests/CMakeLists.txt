@@ -44,3 +44,4 @@ demlab_test_folder(lua lua demlab_lua)
 add_subdirectory(lua)  # protocol runs through the demlab binary
 add_subdirectory(regress)  # demlab regress end to end
 add_subdirectory(bench)  # bench/vs driver and specimen files, no peers needed
+add_subdirectory(docs)  # every ```sh block of README.md and docs/*.md runs (label docs)
