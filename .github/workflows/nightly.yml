@@ -26,7 +26,7 @@ jobs:
       - name: demlab regress tests_lab/nightly
         run: |
           # The commit time pins the run files' 'created' attribute: the same
-          # commit gives byte-identical run files (README, Reproducibility).
+          # commit gives byte-identical run files (docs/regression.md, Reproducibility).
           export SOURCE_DATE_EPOCH=$(git log -1 --format=%ct)
           build/demlab regress tests_lab/nightly --jobs "$(nproc)" --out nightly_report \
             --junit nightly_report/junit.xml
@@ -38,7 +38,7 @@ jobs:
           path: nightly_report
           retention-days: 30
 
-  # The parsers under libFuzzer (tests/fuzz; README "Fuzzing and sanitizers"):
+  # The parsers under libFuzzer (tests/fuzz; docs/testing.md "Fuzzing and sanitizers"):
   # each target for 5 minutes from the seeds, ASan + UBSan, failing on any
   # finding. Too long for every commit (.ci/run replays the past findings in
   # the unit tests instead); the inputs found are kept as an artifact.

@@ -1,4 +1,4 @@
-// Checkpoint and restart through the demlab binary (README "Checkpoint and
+// Checkpoint and restart through the demlab binary (docs/checkpoint.md "Checkpoint and
 // restart"). With the clock pinned (SOURCE_DATE_EPOCH) a run killed with
 // SIGKILL at a random moment and continued with --restart writes the same
 // run file, byte for byte, as the run that was never interrupted; so does a

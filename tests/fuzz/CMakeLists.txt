@@ -1,5 +1,5 @@
 # libFuzzer targets for the parsers a person feeds (DEMLAB_FUZZ=ON, clang
-# only, in its own build directory; see README "Fuzzing and sanitizers"):
+# only, in its own build directory; see docs/testing.md "Fuzzing and sanitizers"):
 #   fuzz_material   material files (parse_material)
 #   fuzz_study      study files (read_study_file)
 #   fuzz_run_file   HDF5 run files (read_run_file)

@@ -1,4 +1,4 @@
-# Determinism (README "Reproducibility"): with the clock pinned by
+# Determinism (docs/regression.md "Reproducibility"): with the clock pinned by
 # SOURCE_DATE_EPOCH, two runs of one protocol, material and seed write
 # byte-identical run files, on 1 thread or 2 (--threads); another seed
 # writes a different file (so the comparison can fail at all).
