@@ -14,12 +14,12 @@ foreach(page ${CMAKE_SOURCE_DIR}/README.md ${pages})
   set_tests_properties(docs_${stem} PROPERTIES LABELS docs TIMEOUT 600)
 endforeach()
 # The runner itself: a failing block, a block past its time limit and a
-# ```bash fence are reported by file and line; skipped and expected-status
+# ```bash fence, dead links and bad JSON are reported by file and line; skipped and expected-status
 # blocks are not.
 set(SELF ${CMAKE_CURRENT_SOURCE_DIR}/selftest.md)
 add_test(NAME docs_selftest
          COMMAND ${Python3_EXECUTABLE} ${RUNNER} --binary $<TARGET_FILE:demlab> --source ${CMAKE_SOURCE_DIR}
                  --work ${CMAKE_CURRENT_BINARY_DIR}
-                 --expect-failures tests/docs/selftest.md:6,tests/docs/selftest.md:17,tests/docs/selftest.md:22,tests/docs/selftest.md:27,tests/docs/selftest.md:45,tests/docs/selftest.md:45
+                 --expect-failures tests/docs/selftest.md:6,tests/docs/selftest.md:17,tests/docs/selftest.md:22,tests/docs/selftest.md:27,tests/docs/selftest.md:45,tests/docs/selftest.md:45,tests/docs/selftest.md:50
                  ${SELF})
 set_tests_properties(docs_selftest PROPERTIES LABELS docs TIMEOUT 60)

@@ -6,7 +6,7 @@ The convention (docs/index.md, "How the manual is tested"):
 - A fenced block marked ```sh holds commands a reader can type; this script
   runs each one. A block marked ```text, ```lua, ```json, ```cpp ... is
   shown, not run (a synopsis with placeholders such as PROTOCOL.lua is
-  ```text). A fence marked ```bash, ```console, ```shell or with no language
+  ```text); a ```json block must parse as JSON. A fence marked ```bash, ```console, ```shell or with no language
   at all is an error: it would be a command nobody runs.
 - An HTML comment on the line just before the fence changes what is
   expected:  <!-- doc-test: skip REASON -->  (not run; the reason is
@@ -27,6 +27,7 @@ usage: run_doc_blocks.py --binary build/demlab --source . [--work DIR] FILE.md .
        [--expect-failures FILE:LINE,...]  (the self-test: exactly these blocks must fail)
 """
 import argparse
+import json
 import os
 import re
 import shutil
@@ -106,7 +107,13 @@ def blocks_of(path, shown):
             continue
         if settings and lang != RUN:
             errors.append(f"{shown}:{start}: a doc-test comment before a ```{lang} block (only ```sh blocks run)")
-        found.append(Block(shown, start, lang, indent, "\n".join(body) + "\n", settings))
+        text = "\n".join(body) + "\n"
+        if lang == "json":
+            try:
+                json.loads(text)
+            except ValueError as e:
+                errors.append(f"{shown}:{start}: the ```json block is not JSON: {e}")
+        found.append(Block(shown, start, lang, indent, text, settings))
     return found, errors
 
 
