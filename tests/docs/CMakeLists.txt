@@ -3,7 +3,11 @@
 # command the manual shows cannot stop working unnoticed. The convention
 # (which fences run, the doc-test comments) is in docs/index.md and in the
 # script's own header. Label "docs".
-find_package(Python3 REQUIRED COMPONENTS Interpreter)
+find_package(Python3 COMPONENTS Interpreter)
+if(NOT Python3_Interpreter_FOUND)
+  message(FATAL_ERROR "the doc test (tests/docs) needs python3: apt-get install python3 (./demlab.sh does), "
+                      "or configure with -DDEMLAB_TESTS=OFF")
+endif()
 set(RUNNER ${CMAKE_CURRENT_SOURCE_DIR}/run_doc_blocks.py)
 file(GLOB pages CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/docs/*.md)
 foreach(page ${CMAKE_SOURCE_DIR}/README.md ${pages})
