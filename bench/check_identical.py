@@ -3,7 +3,9 @@
 (tests_lab/*.lua) with two demlab binaries, on the same seed, material and
 SOURCE_DATE_EPOCH, and compares the run files byte for byte. The only bytes
 allowed to differ are the git revision each build stores (same length, so it
-is swapped before the comparison). Also compares `demlab bench --dump` of the
+is swapped before the comparison) and the 4-byte checksum HDF5 keeps of the
+metadata block that holds it; then h5dump (hdf5-tools) must show the same
+content. Also compares `demlab bench --dump` of the
 bonded and settling cases (bench/compare_dumps.py with tolerance 0).
 
 usage: check_identical.py OLD_DEMLAB NEW_DEMLAB [--old-src DIR] [--new-src DIR] [--out DIR] [--quick]
@@ -73,11 +75,27 @@ def tree_of(binary):
     return base if base.is_dir() else ROOT
 
 
-def same_bytes(a, b, rev_a, rev_b):
+def dump(path, rev, rev_to):
+    """h5dump's text of a run file (every dataset and attribute), its own name and revision normalised."""
+    text = subprocess.run(["h5dump", str(path)], capture_output=True, text=True, check=True).stdout
+    return text.replace(str(path), "RUN").replace(rev, rev_to)
+
+
+def compare(a, b, rev_a, rev_b):
+    """'identical' when the files match byte for byte once the revision is swapped (same length); else
+    'identical up to N checksum bytes' when h5dump shows the same content and only the checksum of the
+    metadata block holding the revision string (4 bytes) can differ; else None."""
     da, db = a.read_bytes(), b.read_bytes()
     if rev_a and rev_b and len(rev_a) == len(rev_b):
         da = da.replace(rev_a.encode(), rev_b.encode())
-    return da == db
+    if da == db:
+        return "identical"
+    if len(da) != len(db) or not shutil.which("h5dump") or not (rev_a and rev_b):
+        return None
+    differing = sum(x != y for x, y in zip(da, db))
+    if differing <= 4 and dump(a, rev_a, rev_b) == dump(b, rev_b, rev_b):
+        return f"identical up to {differing} checksum bytes"
+    return None
 
 
 def main():
@@ -107,9 +125,9 @@ def main():
             d.mkdir(exist_ok=True)
             run(binary, srcs[tag], case, d / f"{name}.h5")
             files.append(d / f"{name}.h5")
-        ok = same_bytes(files[0], files[1], rev_old, rev_new)
-        differ += not ok
-        print(f"{'identical' if ok else 'DIFFERENT'}  {name}  ({files[0].stat().st_size} bytes)", flush=True)
+        verdict = compare(files[0], files[1], rev_old, rev_new)
+        differ += verdict is None
+        print(f"{verdict or 'DIFFERENT'}  {name}  ({files[0].stat().st_size} bytes)", flush=True)
     for case, dim in BENCH:
         if a.quick and case != "bonded_block_3d":
             continue
