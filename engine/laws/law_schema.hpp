@@ -38,6 +38,8 @@ enum class ParamRole {
   friction,           // μ
   contact_damping,    // ξ
   bonding_gap,        // the gap up to which pairs are bonded
+  moment_stiffness,   // a bond's resistance to relative rotation (bending, twisting)
+  moment_strength,    // the moment a bond carries before it breaks
 };
 
 struct ParamBounds {

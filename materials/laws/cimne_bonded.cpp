@@ -44,6 +44,15 @@ const LawSchema& cimne_bonded_schema() {
            ParamBounds{0.0, 0.999, false, false}},
           {"gap", "m", "bonding gap tolerance: pairs closer than this are bonded", K::length, R::bonding_gap, 1, 1, 0.0,
            kNonNegative},
+          // The moment-carrying bond (docs/contact-laws.md): off at 0, and the law is then the plain one.
+          {"kr", "-",
+           "moment-carrying bond: bending stiffness K_nt I/A and twisting stiffness K_T J/A (3D) of a bond section of "
+           "radius min(r_i, r_j), times kr; 0: no moments",
+           K::ratio, R::moment_stiffness, 0, 0, 0.0, kNonNegative},
+          {"mr", "-",
+           "moment strength: a bond breaks in tension when F_n + |M_b| A r_c/(mr I) > R_n and in shear when "
+           "|F_T| + |M_t| A r_c/(mr J) > R_T (3D); 1: the beam section's",
+           K::ratio, R::moment_strength, 0, 0, 1.0, kPositive},
       },
       {
           {"kt_knc", "K_T/K_nc, which mostly sets nu", "kt", "knc", 0, "kt"},
@@ -67,6 +76,10 @@ CimneBonded<D>::CimneBonded(const LawParams& params, double thickness) : params_
   mu_ = get("mu");
   xi_ = get("xi");
   gap_ = get("gap");
+  kr_ = get("kr");
+  mr_ = get("mr");
+  moment_ = kr_ > 0.0;
+  stride_ = moment_ ? kHist + kMomentSize : kHist;
   hide_ = rn_ / knc_;
   half_inv_knc_ = 0.5 / knc_;
   half_inv_knt_ = 0.5 / knt_;
@@ -101,6 +114,58 @@ inline double friction_update(VecT<D>& ft, const VecT<D>& n, const VecT<D>& vt, 
   return ft.dot(pred - ft) / kt;
 }
 
+// A moment-carrying bond's section (see the header): bending and twisting
+// stiffness and the factors A r_c / I, A r_c / J turning a moment into the
+// equivalent force on the section's edge.
+struct BondSection {
+  double kb, ktw;           // [N m/rad]
+  double bend_to_force;     // A r_c / I [1/m]
+  double twist_to_force;    // A r_c / J [1/m] (3D)
+};
+
+template <int D>
+inline BondSection bond_section(double r_c, double kr, double knt, double kt) {
+  const double r2 = r_c * r_c;
+  if constexpr (D == 2) return {kr * knt * r2 / 3.0, 0.0, 3.0 / r_c, 0.0};
+  else return {kr * knt * r2 / 4.0, kr * kt * r2 / 2.0, 4.0 / r_c, 2.0 / r_c};
+}
+
+// The moment on i after this step's relative rotation (ω_j − ω_i) Δt; the
+// stored spring is split along the current normal first, so that bending
+// and twisting stay apart as the pair turns. Returns |M_b| and |M_t|.
+inline double advance_moment(double& m, double wi, double wj, double dt, const BondSection& s, double& twist) {
+  m += s.kb * (wj - wi) * dt;
+  twist = 0.0;
+  return std::abs(m);
+}
+
+inline double advance_moment(Eigen::Vector3d& m, const Eigen::Vector3d& wi, const Eigen::Vector3d& wj, double dt,
+                             const BondSection& s, double& twist, const Eigen::Vector3d& n) {
+  const Eigen::Vector3d dtheta = (wj - wi) * dt;
+  const double t_now = m.dot(n) + s.ktw * dtheta.dot(n);
+  const Eigen::Vector3d bend = (m - m.dot(n) * n) + s.kb * (dtheta - dtheta.dot(n) * n);
+  m = bend + t_now * n;
+  twist = std::abs(t_now);
+  return bend.norm();
+}
+
+template <int D>
+inline typename Dim<D>::Ang load_moment(const double* h) {
+  if constexpr (D == 2) return h[0];
+  else return Eigen::Vector3d(h[0], h[1], h[2]);
+}
+
+template <int D>
+inline void store_moment(double* h, const typename Dim<D>::Ang& m) {
+  if constexpr (D == 2) h[0] = m;
+  else for (int c = 0; c < 3; ++c) h[c] = m[c];
+}
+
+// ½ M_b²/k_b + ½ M_t²/k_t
+inline double moment_energy(double bend, double twist, const BondSection& s) {
+  return 0.5 * bend * bend / s.kb + (s.ktw > 0.0 ? 0.5 * twist * twist / s.ktw : 0.0);
+}
+
 }  // namespace
 
 template <int D>
@@ -117,7 +182,7 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
   const bool instant = b.instant;
   for (int k = b.begin; k < b.end; ++k) {
     const int i = b.pairs[k].i, j = b.pairs[k].j;
-    double* h = b.history + static_cast<size_t>(k) * kHist;
+    double* h = b.history + static_cast<size_t>(k) * stride_;
     const auto apart = [&] {  // a Verlet candidate not touching: a third of a dense packing's list
       // The friction spring forgets a lost contact. A spring already zero
       // (most candidates stay apart step after step) is not written again:
@@ -152,6 +217,10 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
     Vec ft;       // tangential force on i
     double central = 0.0;  // part of fn acting through the centres (rolled bond, see below) [N]
     bool now_bonded = bonded;
+    // moment-carrying bonds only: the moment on i, its bending and twisting magnitudes
+    typename T::Ang mom = T::ang_zero();
+    double bend = 0.0, twist = 0.0;
+    BondSection section{};
     if (bonded) {
       // eq. 44–47: displacement between the two bonded material points.
       arm_i = T::rotate(p.q[i], Eigen::Map<const Vec>(h + kRc1));
@@ -177,11 +246,29 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
       fn = kn * urn;
       central = fn - (urn_points > 0.0 ? knt_ : knc_) * urn_points;
       ft = kt_ * (ur - urn_points * n);
-      const bool fail_n = fn > rn_;
-      const bool fail_t = !fail_n && ft.squaredNorm() > rt_ * rt_;
+      bool fail_n, fail_t;
+      if (moment_) {
+        section = bond_section<D>(std::min(p.r[i], p.r[j]), kr_, knt_, kt_);
+        typename T::Ang m = load_moment<D>(h + kMoment);
+        if constexpr (D == 2) bend = advance_moment(m, p.w[i], p.w[j], dt, section, twist);
+        else bend = advance_moment(m, p.w[i], p.w[j], dt, section, twist, n);
+        store_moment<D>(h + kMoment, m);
+        mom = m;
+        fail_n = fn + bend * section.bend_to_force / mr_ > rn_;
+        fail_t = !fail_n && (twist > 0.0 ? ft.norm() + twist * section.twist_to_force / mr_ > rt_
+                                         : ft.squaredNorm() > rt_ * rt_);
+      } else {
+        fail_n = fn > rn_;
+        fail_t = !fail_n && ft.squaredNorm() > rt_ * rt_;
+      }
       if (fail_n || fail_t) {
         // Fig. 10: the bond breaks for good; its stored energy is released.
         tally.broken_bond_energy += fn * fn * half_inv_kn + ft.squaredNorm() * half_inv_kt_;
+        if (moment_) {
+          tally.broken_bond_energy += moment_energy(bend, twist, section);
+          store_moment<D>(h + kMoment, T::ang_zero());
+          mom = T::ang_zero();
+        }
         ++(fail_n ? tally.broke_tension : tally.broke_shear);
         h[kBeta] = 0.0;
         now_bonded = false;
@@ -222,7 +309,12 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
     }
     ++tally.active;
     const Vec f_off = f - central * n;  // the central part has no arm
-    b.emit(k, i, j, f, T::cross(arm_i, f_off), -T::cross(arm_j, f_off));
+    if (moment_ && now_bonded) {
+      if (instant) tally.elastic_energy += moment_energy(bend, twist, section);
+      b.emit(k, i, j, f, T::cross(arm_i, f_off) + mom, -T::cross(arm_j, f_off) - mom);
+    } else {
+      b.emit(k, i, j, f, T::cross(arm_i, f_off), -T::cross(arm_j, f_off));
+    }
   }
   *b.tally += tally;
 }
@@ -273,7 +365,7 @@ int64_t CimneBonded<D>::create_bonds(ContactBatch<D>& b, double gap_tol) const {
   int64_t made = 0;
   for (int k = b.begin; k < b.end; ++k) {
     const int i = b.pairs[k].i, j = b.pairs[k].j;
-    double* h = b.history + static_cast<size_t>(k) * kHist;
+    double* h = b.history + static_cast<size_t>(k) * stride_;
     const Vec d = p.x[j] - p.x[i];
     const double dist = d.norm();
     const double gap = dist - p.r[i] - p.r[j];
@@ -290,6 +382,7 @@ int64_t CimneBonded<D>::create_bonds(ContactBatch<D>& b, double gap_tol) const {
       h[kRc2 + a] = rc2[a];
       h[kFt + a] = 0.0;
     }
+    if (moment_) store_moment<D>(h + kMoment, T::ang_zero());
     ++made;
   }
   return made;
@@ -298,7 +391,7 @@ int64_t CimneBonded<D>::create_bonds(ContactBatch<D>& b, double gap_tol) const {
 template <int D>
 int64_t CimneBonded<D>::count_bonds(const double* history, int n) const {
   int64_t count = 0;
-  for (int k = 0; k < n; ++k) count += history[static_cast<size_t>(k) * kHist + kBeta] != 0.0;
+  for (int k = 0; k < n; ++k) count += history[static_cast<size_t>(k) * stride_ + kBeta] != 0.0;
   return count;
 }
 
@@ -310,11 +403,16 @@ void CimneBonded<D>::turn(double* h) const {
     std::swap(h[kRc1 + a], h[kRc2 + a]);
     h[kFt + a] = -h[kFt + a];
   }
+  if (moment_)
+    for (int a = 0; a < kMomentSize; ++a) h[kMoment + a] = -h[kMoment + a];  // the moment on the new i
 }
 
 template <int D>
 StiffnessEstimate CimneBonded<D>::stiffness(double, double) const {
-  return {std::max(knc_, knt_), kt_, xi_};
+  // A bond's bending spring acts on the rotation as a tangential one of
+  // stiffness k_b / r_c² would: it enters the rotational frequency the same way.
+  const double bending = moment_ ? kr_ * knt_ / (D == 2 ? 3.0 : 4.0) : 0.0;
+  return {std::max(knc_, knt_), std::max(kt_, bending), xi_};
 }
 
 // The slip test after the return mapping: a sliding contact's spring sits on
@@ -330,7 +428,7 @@ void CimneBonded<D>::sample(const SampleBatch<D>& b) const {
   const ParticleStore<D>& p = *b.p;
   for (int k = 0; k < b.n; ++k) {
     const int i = b.pairs[k].i, j = b.pairs[k].j;
-    const double* h = b.history + static_cast<size_t>(k) * kHist;
+    const double* h = b.history + static_cast<size_t>(k) * stride_;
     ContactSample& out = b.out[k];
     const Vec d = p.x[j] - p.x[i];
     const double dist = d.norm();

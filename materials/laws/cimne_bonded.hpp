@@ -11,7 +11,17 @@
 //
 // History per contact: [β, r_c1 (D), r_c2 (D), F_T (D)]: the bond flag, the
 // contact point in each body's frame at bonding (eq. 42), and the friction
-// spring (world frame, force on i).
+// spring (world frame, force on i); with moment-carrying bonds (kr > 0) then
+// the bond's moment spring M (2D: about z; 3D: world frame), the moment on i.
+//
+// Moment-carrying bonds (an extension beyond the monograph, as PFC's parallel
+// bond): the relative rotation of the two particles since bonding, taken
+// incrementally as (ω_j − ω_i) Δt, loads a bending spring
+// k_b = kr K_nt I/A and, in 3D, a twisting spring k_t = kr K_T J/A about n,
+// for a bond section of radius r_c = min(r_i, r_j) (2D, per unit thickness:
+// I/A = r_c²/3; 3D: I/A = r_c²/4, J/A = r_c²/2). The moment adds to the
+// peak stress on the section: the bond breaks in tension when
+// F_n + |M_b| A r_c/(mr I) > R_n and in shear when |F_T| + |M_t| A r_c/(mr J) > R_T.
 #include "engine/laws/contact_law.hpp"
 #include "engine/laws/law_schema.hpp"
 
@@ -29,7 +39,7 @@ class CimneBonded final : public ContactLaw<D> {
   std::string name() const override { return "cimne_bonded"; }
   const LawSchema& schema() const override { return cimne_bonded_schema(); }
   double bonding_gap() const override { return gap_; }
-  int history_size() const override { return kHist; }
+  int history_size() const override { return stride_; }
   int wall_history_size() const override { return D; }
   int persistent_slot() const override { return 0; }
   void compute(ContactBatch<D>& batch) const override;
@@ -45,6 +55,7 @@ class CimneBonded final : public ContactLaw<D> {
   const LawParams& params() const override { return params_; }
 
   static constexpr int kBeta = 0, kRc1 = 1, kRc2 = 1 + D, kFt = 1 + 2 * D, kHist = 1 + 3 * D;
+  static constexpr int kMoment = kHist, kMomentSize = D == 2 ? 1 : 3;
 
  private:
   LawParams params_;
@@ -55,6 +66,9 @@ class CimneBonded final : public ContactLaw<D> {
   // division costs the force loop as much as a dozen multiplies).
   double half_inv_knc_, half_inv_knt_, half_inv_kt_;
   double mu_, xi_, gap_;   // friction coefficient, damping fraction, bonding gap tolerance [m]
+  double kr_, mr_;         // moment-carrying bonds: stiffness and strength factors (kr = 0: none)
+  bool moment_ = false;
+  int stride_ = kHist;     // history doubles per contact
 };
 
 }  // namespace demlab

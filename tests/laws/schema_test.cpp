@@ -51,9 +51,15 @@ TEST(LawSchema, DefaultsInsideBoundsAndRolesUnique) {
   for (const LawInfo& row : law_registry().rows()) {
     std::set<ParamRole> roles;
     for (const ParamSpec& p : row.schema->params) {
-      if (!p.required()) EXPECT_TRUE(p.bounds.admits(p.default_value)) << row.schema->name << "." << p.name;
-      if (p.role != ParamRole::none) EXPECT_TRUE(roles.insert(p.role).second) << row.schema->name << "." << p.name;
-      if (!std::isnan(p.soft)) EXPECT_EQ(p.kind, ParamKind::stiffness) << row.schema->name << "." << p.name;
+      if (!p.required()) {
+        EXPECT_TRUE(p.bounds.admits(p.default_value)) << row.schema->name << "." << p.name;
+      }
+      if (p.role != ParamRole::none) {
+        EXPECT_TRUE(roles.insert(p.role).second) << row.schema->name << "." << p.name;
+      }
+      if (!std::isnan(p.soft)) {
+        EXPECT_EQ(p.kind, ParamKind::stiffness) << row.schema->name << "." << p.name;
+      }
     }
   }
 }
@@ -64,7 +70,8 @@ TEST(LawSchema, CheckedParamsFillDefaults) {
   EXPECT_EQ(p.at("xi"), 0.0);
   EXPECT_EQ(p.at("gap"), 0.0);
   EXPECT_EQ(p.at("kt"), 0.0);
-  EXPECT_EQ(p.size(), 8u);
+  EXPECT_EQ(p.at("kr"), 0.0);  // no moment-carrying bonds: the plain law
+  EXPECT_EQ(p.size(), 10u);
 }
 
 // The similarity of eq. 58–63 by hand: at s = R/R0 = 3, 3D: K × 3,
