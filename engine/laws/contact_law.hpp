@@ -222,6 +222,9 @@ class ContactLaw {
   // Pairs up to this gap are bonded when a protocol bonds with the law's own
   // tolerance [m]; laws without bonds keep 0.
   virtual double bonding_gap() const { return 0.0; }
+  // How much farther than the tolerance it is given the law bonds on its own
+  // (an interaction range), for pairs whose radii sum to at most sum_radii [m].
+  virtual double bonding_reach(double /*sum_radii*/) const { return 0.0; }
   virtual int history_size() const { return 0; }
   virtual int wall_history_size() const { return 0; }
   // Index of a history slot that, when non-zero, keeps the contact alive when

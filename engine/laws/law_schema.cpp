@@ -60,6 +60,7 @@ const char* role_name(ParamRole role) {
     case ParamRole::friction: return "friction";
     case ParamRole::contact_damping: return "contact_damping";
     case ParamRole::bonding_gap: return "bonding_gap";
+    case ParamRole::bonding_range: return "bonding_range";
     case ParamRole::moment_stiffness: return "moment_stiffness";
     case ParamRole::moment_strength: return "moment_strength";
   }

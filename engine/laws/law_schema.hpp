@@ -38,6 +38,7 @@ enum class ParamRole {
   friction,           // μ
   contact_damping,    // ξ
   bonding_gap,        // the gap up to which pairs are bonded
+  bonding_range,      // pairs closer than this factor × (r_i + r_j) are bonded as well
   moment_stiffness,   // a bond's resistance to relative rotation (bending, twisting)
   moment_strength,    // the moment a bond carries before it breaks
 };

@@ -815,6 +815,9 @@ int64_t Simulation<D>::create_bonds(double gap_tol) {
   double widest = gap_tol;
   if (gap_tol < 0.0)
     for (const LawSlot& s : laws_) widest = std::max(widest, s.law->bonding_gap());
+  double r_max = 0.0;
+  for (int i = 0; i < p_.size(); ++i) r_max = std::max(r_max, p_.r[i]);
+  for (const LawSlot& s : laws_) widest = std::max(widest, s.law->bonding_reach(2.0 * r_max));
   if (widest >= skin_) {
     skin_set_ = 1.5 * widest;
     skin_ = skin_set_;

@@ -147,8 +147,16 @@ function B.bond(spec, opts)
   local made = sim:create_bonds(report.bounds.gap_t)
   report.bonds = made
   report.bond_coordination = 2 * made / sim:count()
-  util.say("bonding", "%d bonds at Gap_t = %.4g m (bond coordination %.3f)", made, report.bounds.gap_t,
-    report.bond_coordination)
+  local roles = materials.roles(spec.material)
+  local range = roles.bonding_range and spec.micro[roles.bonding_range]
+  if range and range > 1 then
+    -- the law bonds farther on its own: beyond the §4.4 tension bound by design
+    util.say("bonding", "%d bonds at Gap_t = %.4g m or within %.4g (r_i + r_j), the law's interaction range " ..
+      "(bond coordination %.3f)", made, report.bounds.gap_t, range, report.bond_coordination)
+  else
+    util.say("bonding", "%d bonds at Gap_t = %.4g m (bond coordination %.3f)", made, report.bounds.gap_t,
+      report.bond_coordination)
+  end
   demlab.meta("bonds_created", made)
   demlab.meta("bond_coordination", report.bond_coordination)
   if o.release then B.release_walls(spec) end

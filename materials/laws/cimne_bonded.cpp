@@ -44,6 +44,10 @@ const LawSchema& cimne_bonded_schema() {
            ParamBounds{0.0, 0.999, false, false}},
           {"gap", "m", "bonding gap tolerance: pairs closer than this are bonded", K::length, R::bonding_gap, 1, 1, 0.0,
            kNonNegative},
+          {"range", "-",
+           "interaction range: pairs with d <= range (r_i + r_j) are bonded too, stress-free at their distance "
+           "then; 1: touching neighbours and the bonding gap only",
+           K::ratio, R::bonding_range, 0, 0, 1.0, ParamBounds{1.0, 3.0, false, false}},
           // The moment-carrying bond (docs/contact-laws.md): off at 0, and the law is then the plain one.
           {"kr", "-",
            "moment-carrying bond: bending stiffness K_nt I/A and twisting stiffness K_T J/A (3D) of a bond section of "
@@ -76,6 +80,7 @@ CimneBonded<D>::CimneBonded(const LawParams& params, double thickness) : params_
   mu_ = get("mu");
   xi_ = get("xi");
   gap_ = get("gap");
+  range_ = get("range");
   kr_ = get("kr");
   mr_ = get("mr");
   moment_ = kr_ > 0.0;
@@ -369,7 +374,8 @@ int64_t CimneBonded<D>::create_bonds(ContactBatch<D>& b, double gap_tol) const {
     const Vec d = p.x[j] - p.x[i];
     const double dist = d.norm();
     const double gap = dist - p.r[i] - p.r[j];
-    if (h[kBeta] != 0.0 || gap > tol) continue;
+    const double reach = range_ > 1.0 ? std::max(tol, (range_ - 1.0) * (p.r[i] + p.r[j])) : tol;
+    if (h[kBeta] != 0.0 || gap > reach) continue;
     // eq. 42: both contact points start at the same material point, midway
     // across the gap, so a new bond carries no force.
     const Vec n = d / dist;

@@ -39,6 +39,7 @@ class CimneBonded final : public ContactLaw<D> {
   std::string name() const override { return "cimne_bonded"; }
   const LawSchema& schema() const override { return cimne_bonded_schema(); }
   double bonding_gap() const override { return gap_; }
+  double bonding_reach(double sum_radii) const override { return (range_ - 1.0) * sum_radii; }
   int history_size() const override { return stride_; }
   int wall_history_size() const override { return D; }
   int persistent_slot() const override { return 0; }
@@ -66,6 +67,7 @@ class CimneBonded final : public ContactLaw<D> {
   // division costs the force loop as much as a dozen multiplies).
   double half_inv_knc_, half_inv_knt_, half_inv_kt_;
   double mu_, xi_, gap_;   // friction coefficient, damping fraction, bonding gap tolerance [m]
+  double range_;           // interaction range factor (1: touching neighbours and the gap only)
   double kr_, mr_;         // moment-carrying bonds: stiffness and strength factors (kr = 0: none)
   bool moment_ = false;
   int stride_ = kHist;     // history doubles per contact
