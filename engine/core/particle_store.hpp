@@ -11,6 +11,8 @@
 
 namespace demlab {
 
+class Archive;
+
 enum ParticleFlag : uint8_t {
   kFree = 0,
   kFixed = 1,     // velocity imposed (walls made of particles, clamped layers)
@@ -95,6 +97,10 @@ struct ParticleStore {
   }
 
   bool is_fixed(int i) const { return flags[i] & kFixed; }
+
+  // Every field above, for checkpoints (engine/core/archive.hpp); on
+  // loading, arrays of different lengths are refused.
+  void serialize(Archive& ar);
 };
 
 }  // namespace demlab

@@ -7,14 +7,16 @@
 //     (a restart must not round anything); every read is bounds-checked and
 //     a short file throws CheckpointError("truncated ...") instead of
 //     reading past the end;
-//   - Simulation<D>::save_state / load_state (members, defined in
-//     checkpoint.cpp): everything that decides later steps — particles with
-//     orientations and derived masses, the law slots with their contact
-//     lists in list order and their flat history (bonds and their reference
-//     state), walls and their activity, clamp groups, the Verlet bookkeeping
-//     (positions at the last build, max displacement²) so the list is rebuilt
-//     at the same step, Δt and its mode, time, step count, energy, stats and
-//     the sort state. Scratch buffers rebuilt every step are not stored;
+//   - the simulation's state is written and read through the archives of
+//     engine/io/archive.hpp by Simulation<D>::serialize
+//     (engine/sim/simulation_state.cpp), one member list per part:
+//     everything that decides later steps — particles with orientations and
+//     derived masses, the law slots with their contact lists in list order
+//     and their flat history (bonds and their reference state), walls and
+//     their activity, clamp groups, the Verlet bookkeeping (positions at the
+//     last build, max displacement²) so the list is rebuilt at the same step,
+//     Δt and its mode, time, step count, energy, stats and the sort state.
+//     Scratch buffers rebuilt every step are not stored;
 //   - the run record (series, attributes, snapshots);
 //   - write_file_atomic: tmp file in the same folder, fsync, rename, fsync
 //     of the folder, so a crash leaves the old checkpoint or the new one,

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "engine/core/particle_store.hpp"
+#include "engine/walls/plane_wall.hpp"
 
 namespace demlab {
 
@@ -23,17 +24,6 @@ struct Pair {
 struct WallPair {
   int i;     // particle index
   int wall;  // wall index
-};
-
-template <int D>
-struct PlaneWall {
-  using Vec = typename Dim<D>::Vec;
-  Vec point = Vec::Zero();   // a point on the plane [m]
-  Vec normal = Vec::UnitX(); // unit normal pointing into the particles' side
-  Vec velocity = Vec::Zero();// imposed velocity [m/s]
-  Vec force = Vec::Zero();   // reaction: force the particles exert on the wall this step [N]
-  double work = 0.0;         // work done by the wall on the particles [J]
-  std::string name;
 };
 
 // Sums each batch adds to; the engine zeroes them every step. The two

@@ -3,6 +3,7 @@
 // (mean of the two half-step velocities), elastic energy at the positions of
 // the same step, works and dissipations are cumulative since step 0. For a
 // closed system balance() stays constant up to the time-integration error.
+#include "engine/core/archive.hpp"
 
 namespace demlab {
 
@@ -23,6 +24,15 @@ struct Energy {
   double external_work() const { return wall_work + clamp_work + gravity_work; }
   // Kinetic + elastic + dissipated − external work: constant when energy is conserved.
   double balance() const { return kinetic() + elastic + dissipated() - external_work(); }
+
+  void serialize(Archive& ar) {
+    Archive::Name n(ar, "energy");
+    ar.value("kinetic_translation", kinetic_translation), ar.value("kinetic_rotation", kinetic_rotation);
+    ar.value("elastic", elastic), ar.value("damping_global", damping_global);
+    ar.value("damping_contact", damping_contact), ar.value("friction", friction);
+    ar.value("bond_breakage", bond_breakage), ar.value("wall_work", wall_work);
+    ar.value("clamp_work", clamp_work), ar.value("gravity_work", gravity_work);
+  }
 };
 
 }  // namespace demlab

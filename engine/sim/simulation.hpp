@@ -1,7 +1,15 @@
 #pragma once
 // Simulation<D> owns the particle store, the materials and their contact
-// laws, the walls and clamped groups, and the contact lists; step() advances
-// the explicit central-difference scheme (eq. 5–12) by one time step.
+// laws with their contact lists, and its parts, and sequences them; step()
+// advances the explicit central-difference scheme (eq. 5–12) by one step:
+//   contact search (engine/contact)  when anything moved half the skin;
+//   force schedule (engine/schedule) every law's contacts, in parallel
+//                                    blocks that keep the serial bits;
+//   heat and wear (engine/thermal)   when enabled;
+//   integrator (engine/integrate)    velocities, rotations, positions,
+//                                    damping, the divergence check;
+//   boundaries (engine/walls)        wall reactions and motion, group forces;
+//   removal and re-ordering (engine/sim/reorder.hpp) follow every part.
 //
 // Set-up changes (particles, materials, walls) mark the simulation dirty; the
 // next step() validates once (masses, inertia, the critical time step,
@@ -14,42 +22,32 @@
 
 #include "engine/contact/cell_grid.hpp"
 #include "engine/contact/contact_list.hpp"
+#include "engine/contact/law_slot.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/particle_store.hpp"
 #include "engine/core/thread_pool.hpp"
+#include "engine/integrate/damping.hpp"
+#include "engine/integrate/integrator.hpp"
+#include "engine/integrate/time_step.hpp"
 #include "engine/laws/contact_law.hpp"
+#include "engine/schedule/force_schedule.hpp"
 #include "engine/sim/energy.hpp"
+#include "engine/sim/reorder.hpp"
 #include "engine/thermal/thermal.hpp"
+#include "engine/walls/boundaries.hpp"
 
 namespace demlab {
 
+class Archive;
 class ByteWriter;
 class ByteReader;
+class StateDigest;
 
 struct Material {
   std::string name;
   double density;  // particle density [kg/m³]
   std::string law;
   LawParams params;
-};
-
-template <int D>
-struct ClampGroup {
-  using Vec = typename Dim<D>::Vec;
-  std::string name;
-  std::vector<int> members;
-  Vec velocity = Vec::Zero();  // imposed on every member [m/s]
-  Vec force = Vec::Zero();     // contact force the specimen exerts on the group this step [N]
-};
-
-// §3.2: global damping. Viscous: F = −α m u̇. Non-viscous (Cundall's local
-// damping): F = −α |F| sign(u̇), applied per component as in PFC, with
-// sign(0) = 0 so a particle at rest gets no damping force.
-struct GlobalDamping {
-  enum Kind { kNone, kViscous, kLocal };
-  Kind kind = kNone;
-  double alpha_t = 0.0;  // translation: [1/s] viscous, [-] local
-  double alpha_r = 0.0;  // rotation, likewise
 };
 
 struct StepStats {
@@ -64,6 +62,8 @@ struct StepStats {
   double mean_contact_force = 0.0;  // [N]
   double unbalanced_ratio = 0.0;    // mean |ΣF| on free particles / mean contact force
   int64_t rebuilds = 0;             // Verlet list rebuilds since the start
+
+  void serialize(Archive& ar);
 };
 
 template <int D>
@@ -77,6 +77,8 @@ class Simulation {
   // thickness scale with it); ignored in 3D.
   explicit Simulation(double thickness = 1.0);
   ~Simulation();
+  Simulation(Simulation&&);
+  Simulation& operator=(Simulation&&);
 
   int add_material(const Material& m);
   int material_index(const std::string& name) const;  // -1 if unknown
@@ -95,7 +97,7 @@ class Simulation {
   void set_group_velocity(int group, const Vec& v);
   void set_wall_velocity(int wall, const Vec& v);
 
-  void set_gravity(const Vec& g) { gravity_ = g; }
+  void set_gravity(const Vec& g) { integrator_.set_gravity(g); }
   void set_damping(const GlobalDamping& d);
   void set_skin(double c_tol);                 // Verlet tolerance c_tol [m]; <= 0: 0.3 mean radius
   void set_inertia_scale(double s);            // §3.5 rotational-inertia scaling, >= 1
@@ -114,15 +116,15 @@ class Simulation {
 
   ParticleStore<D>& particles() { return p_; }
   const ParticleStore<D>& particles() const { return p_; }
-  std::vector<PlaneWall<D>>& walls() { return walls_; }
-  const std::vector<ClampGroup<D>>& groups() const { return groups_; }
+  std::vector<PlaneWall<D>>& walls() { return bounds_.walls(); }
+  const std::vector<ClampGroup<D>>& groups() const { return bounds_.groups(); }
   const Energy& energy() const { return energy_; }
   const StepStats& stats() const { return stats_; }
   double time() const { return time_; }
   int64_t steps() const { return steps_; }
   double thickness() const { return thickness_; }
   double skin() const { return skin_; }
-  const Vec& gravity() const { return gravity_; }
+  const Vec& gravity() const { return integrator_.gravity(); }
 
   // The contact lists, for measurement and tests (valid after a step or rebuild_contacts()).
   int law_count() const { return static_cast<int>(laws_.size()); }
@@ -173,33 +175,24 @@ class Simulation {
   // with the thermal module on (not stored yet).
   void save_state(ByteWriter& w) const;
   void load_state(ByteReader& r);
+  // The one member list behind both: each part's serialize in order
+  // (engine/core/archive.hpp). digest() compares two states member by member.
+  void serialize(Archive& ar);
+  StateDigest digest() const;
 
  private:
-  struct LawSlot {
-    std::unique_ptr<ContactLaw<D>> law;
-    ContactList<Pair> contacts;
-    ContactList<WallPair> wall_contacts;
-    std::vector<Pair> fresh;
-    std::vector<WallPair> fresh_walls;
-  };
+  using LawSlot = demlab::LawSlot<D>;
 
   void ensure_valid();
   bool needs_rebuild() const;
   void find_wall_pairs();
   void compute_forces(LawTally& tally, bool instant);
-  void contact_forces(LawTally& tally, bool instant);
-  void sum_wall_results(LawTally& tally, bool instant);
-  void build_force_index(bool gather, int contacts, int wall_contacts);
-  void set_unbalanced_ratio(double mean_resultant);
   void integrate(const LawTally& tally, bool instant);  // throws SimulationError at the first non-finite value
-  std::string non_finite_state(int i) const;  // "force, velocity, ..." of particle i; "" if all finite
-  // body(i, sums) for every particle, in fixed blocks of particles run in
-  // parallel; sums is the block's entry of block_sums_ (zeroed first).
-  template <class F>
-  void particle_pass(F&& body);
+  void set_unbalanced_ratio(double mean_resultant);
   int pair_law(int i, int j) const;
   int add_law(const std::string& name, const LawParams& params);
   double critical_time_step_unchecked() const;
+  void check_loaded(Archive& ar) const;  // indices in range after loading
   ThermalView<D> thermal_view() const;
   void thermal_prepare();
   void remove_worn_out();
@@ -211,71 +204,32 @@ class Simulation {
   std::vector<int> material_law_;              // law slot of each material
   std::vector<std::vector<int>> interaction_;  // law slot per material pair, -1: none
   std::vector<LawSlot> laws_;
-  std::vector<PlaneWall<D>> walls_;
-  std::vector<uint8_t> wall_active_;
-  std::vector<ClampGroup<D>> groups_;
+  Boundaries<D> bounds_;
+  // Contact search: the Verlet list is rebuilt once anything moved half the
+  // skin since the positions at the last build.
   CellGrid<D> grid_;
   std::vector<Pair> all_pairs_;
-  std::vector<std::vector<WallPair>> block_walls_;  // per particle block: its wall candidates
   std::vector<Vec> x_at_build_;
   std::vector<Vec> wall_at_build_;
   double max_disp2_ = std::numeric_limits<double>::infinity();
-
-  Vec gravity_ = Vec::Zero();
-  GlobalDamping damping_;
   double skin_ = -1.0, skin_set_ = -1.0;
+
+  ForceSchedule<D> schedule_;
+  Integrator<D> integrator_;
   double inertia_scale_ = 1.0;
-  double dt_ = -1.0, dt_fraction_ = 0.2;
-  bool dt_forced_ = false;
-  bool dt_auto_ = true;  // Δt follows the critical one until set explicitly
-  std::vector<Vec> wall_force_;
-  std::vector<double> wall_work_;
+  TimeStep dt_;
   bool dirty_ = true;
   double time_ = 0.0;
   int64_t steps_ = 0;
   Energy energy_;
   StepStats stats_;
   std::unique_ptr<ThermalModel<D>> thermal_;
-  int sort_interval_ = 0;        // re-order every k-th rebuild, 0: never
-  int rebuilds_since_sort_ = -1; // -1: due at the next rebuild
+  SortSchedule sort_;
   std::vector<int> order_, rank_;
   mutable std::vector<int> index_by_id_;  // rebuilt by index_of when stale
 
-  // Parallel passes (threads_ > 1; see ContactSlots): every law's contacts
-  // back to back (law k's start at slot_offset_[k]), each one's slot code
-  // (slot_late_), the slots, the first contact block touching each particle,
-  // and per particle the slots to add, in order (entry 2·slot + role, role 1
-  // for j), then its wall contacts (entry ~k for wall_out_[k]), both in
-  // contact order. See build_force_index.
   int threads_ = 1;
   std::unique_ptr<ThreadPool> pool_;
-  std::vector<Vec> slot_f_;
-  std::vector<Ang> slot_t_;
-  std::vector<int> slot_offset_, slot_late_, first_block_;
-  std::vector<int> late_start_, late_entry_;
-  bool gather_stale_ = true;
-  bool index_gather_ = false;  // whether the index has the slots (see build_force_index)
-  int index_contacts_ = -1, index_walls_ = -1;  // the contacts it was built for
-  std::vector<LawTally> block_tally_;
-  // The contact pass's blocks (see plan_contact_jobs): law `law`'s contacts
-  // [begin, end), tallied in block_tally_[tally], and its wall contacts
-  // [wall_begin, wall_end), whose results go to wall_out_ (law k's from
-  // wall_offset_[k]).
-  struct ContactJob {
-    int law, tally, begin, end, wall_begin, wall_end;
-  };
-  static int contact_block(int law, int i, int particle_blocks);
-  void plan_contact_jobs(int particle_blocks);
-  std::vector<ContactJob> jobs_;
-  std::vector<WallContactResult<D>> wall_out_;
-  std::vector<int> wall_offset_;
-  struct BlockSums {
-    double ke_t = 0, ke_r = 0, damp = 0, grav = 0, clamp = 0, max_d2 = 0, resultant = 0;
-    int n_free = 0;
-    int bad = -1;   // first particle of the block with a non-finite value
-    int n_bad = 0;  // particles of the block with one
-  };
-  std::vector<BlockSums> block_sums_;
 };
 
 }  // namespace demlab

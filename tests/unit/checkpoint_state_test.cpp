@@ -10,6 +10,7 @@
 #include <cstring>
 #include <random>
 
+#include "engine/io/archive.hpp"
 #include "engine/io/checkpoint.hpp"
 #include "engine/sim/simulation.hpp"
 #include "tests/support/dem_test_support.hpp"
@@ -79,7 +80,8 @@ int64_t bonds(const Simulation<D>& s) {
 
 template <int D>
 void expect_same(const Simulation<D>& a, const Simulation<D>& b) {
-  // the whole state, byte for byte (doubles bit for bit)
+  // the whole state, member by member (doubles bit for bit), named when it differs
+  EXPECT_EQ(first_difference(a.digest(), b.digest()), "") << "the states differ there";
   EXPECT_TRUE(saved(a) == saved(b)) << "the saved states differ";
   const auto& pa = a.particles();
   const auto& pb = b.particles();

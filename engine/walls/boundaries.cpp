@@ -1,0 +1,177 @@
+#include "engine/walls/boundaries.hpp"
+
+#include <algorithm>
+
+#include "engine/core/error.hpp"
+#include "engine/core/archive.hpp"
+#include "engine/laws/contact_law.hpp"
+#include "engine/schedule/blocks.hpp"
+
+namespace demlab {
+
+template <int D>
+int Boundaries<D>::add_wall(const Vec& point, const Vec& normal, const Vec& velocity, const std::string& name) {
+  const double len = normal.norm();
+  if (!point.allFinite() || !velocity.allFinite() || !(len > 0.0) || !std::isfinite(len))
+    input_error("wall '", name, "': point, normal and velocity must be finite and the normal non-zero");
+  PlaneWall<D> w;
+  w.point = point;
+  w.normal = normal / len;
+  w.velocity = velocity;
+  w.name = name.empty() ? cat("wall", walls_.size()) : name;
+  walls_.push_back(w);
+  active_.push_back(1);
+  return static_cast<int>(walls_.size()) - 1;
+}
+
+template <int D>
+void Boundaries<D>::set_wall_active(int wall, bool active) {
+  if (wall < 0 || wall >= wall_count()) input_error("wall index ", wall, " out of range");
+  active_[wall] = active;
+  walls_[wall].force.setZero();
+}
+
+template <int D>
+void Boundaries<D>::set_wall_velocity(int wall, const Vec& v) {
+  if (wall < 0 || wall >= wall_count()) input_error("wall index ", wall, " out of range");
+  if (!v.allFinite()) input_error("wall '", walls_[wall].name, "': non-finite velocity");
+  walls_[wall].velocity = v;
+}
+
+template <int D>
+int Boundaries<D>::add_group(ParticleStore<D>& p, const std::string& name, const std::vector<int>& members,
+                             const Vec& velocity) {
+  if (!velocity.allFinite()) input_error("group '", name, "': non-finite velocity");
+  const int g = static_cast<int>(groups_.size());
+  for (int i : members) {
+    if (i < 0 || i >= p.size()) input_error("group '", name, "': particle index ", i, " out of range");
+    if (p.group[i] >= 0) input_error("group '", name, "': particle ", i, " already in group '", groups_[p.group[i]].name, "'");
+  }
+  for (int i : members) {
+    p.group[i] = g;
+    p.flags[i] |= kFixed | kNoRotate;
+    p.v[i] = velocity;
+    p.w[i] = Dim<D>::ang_zero();
+  }
+  groups_.push_back(ClampGroup<D>{name, members, velocity, Vec::Zero()});
+  return g;
+}
+
+template <int D>
+void Boundaries<D>::set_group_velocity(ParticleStore<D>& p, int group, const Vec& v) {
+  if (group < 0 || group >= static_cast<int>(groups_.size())) input_error("group index ", group, " out of range");
+  if (!v.allFinite()) input_error("group '", groups_[group].name, "': non-finite velocity");
+  groups_[group].velocity = v;
+  for (int i : groups_[group].members) p.v[i] = v;
+}
+
+template <int D>
+const std::vector<std::vector<WallPair>>& Boundaries<D>::find_pairs(const ParticleStore<D>& p, double skin,
+                                                                     ThreadPool* pool) {
+  const int nw = wall_count();
+  if (std::none_of(active_.begin(), active_.end(), [](uint8_t a) { return a != 0; })) {
+    block_pairs_.clear();
+    return block_pairs_;
+  }
+  const int blocks = blocks_of(p.size());
+  block_pairs_.resize(blocks);
+  for_each_block(pool, blocks, [&](int blk) {
+    std::vector<WallPair>& out = block_pairs_[blk];
+    out.clear();
+    const int end = std::min(p.size(), (blk + 1) * kParticleBlock);
+    for (int i = blk * kParticleBlock; i < end; ++i) {
+      for (int w = 0; w < nw; ++w) {
+        if (!active_[w]) continue;
+        const double gap = (p.x[i] - walls_[w].point).dot(walls_[w].normal) - p.r[i];
+        if (gap < skin) out.push_back(WallPair{i, w});
+      }
+    }
+  });
+  return block_pairs_;
+}
+
+template <int D>
+void Boundaries<D>::begin_step() {
+  for (PlaneWall<D>& w : walls_) w.force.setZero();
+  force_sum_.assign(walls_.size(), Vec::Zero());
+  work_sum_.assign(walls_.size(), 0.0);
+}
+
+template <int D>
+void Boundaries<D>::end_forces(double& total) {
+  for (size_t w = 0; w < walls_.size(); ++w) {
+    walls_[w].force = force_sum_[w];
+    walls_[w].work += work_sum_[w];
+    total += work_sum_[w];
+  }
+}
+
+template <int D>
+void Boundaries<D>::sum_group_forces(const ParticleStore<D>& p) {
+  for (ClampGroup<D>& g : groups_) {
+    g.force.setZero();
+    for (int i : g.members) g.force += p.f[i];
+  }
+}
+
+template <int D>
+void Boundaries<D>::move(double dt) {
+  for (PlaneWall<D>& w : walls_) w.point += dt * w.velocity;
+}
+
+template <int D>
+void Boundaries<D>::remap(const std::vector<int>& keep) {
+  for (ClampGroup<D>& g : groups_) {
+    std::vector<int> members;
+    for (int i : g.members)
+      if (keep[i] >= 0) members.push_back(keep[i]);
+    g.members.swap(members);
+  }
+}
+
+template <int D>
+void Boundaries<D>::rerank(const std::vector<int>& rank) {
+  for (ClampGroup<D>& g : groups_)
+    for (int& i : g.members) i = rank[i];
+}
+
+template <int D>
+void Boundaries<D>::serialize(Archive& ar) {
+  {
+    Archive::Name n(ar, "walls");
+    const uint64_t nw = ar.count(walls_.size(), 4 * D * sizeof(double) + 2 * sizeof(uint64_t));
+    if (ar.loading()) walls_.assign(nw, PlaneWall<D>{});
+    for (uint64_t k = 0; k < nw; ++k) {
+      Archive::Name item(ar, "wall", static_cast<int>(k));
+      PlaneWall<D>& w = walls_[k];
+      fixed(ar, "point", w.point), fixed(ar, "normal", w.normal), fixed(ar, "velocity", w.velocity);
+      fixed(ar, "force", w.force);
+      ar.value("work", w.work);
+      ar.string("name", w.name);
+    }
+  }
+  ar.array("wall_active", active_);
+  if (ar.loading() && active_.size() != walls_.size()) ar.fail("wall tables of different sizes");
+  Archive::Name n(ar, "groups");
+  const uint64_t ng = ar.count(groups_.size(), 2 * sizeof(uint64_t) + 2 * D * sizeof(double));
+  if (ar.loading()) groups_.assign(ng, ClampGroup<D>{});
+  for (uint64_t k = 0; k < ng; ++k) {
+    Archive::Name item(ar, "group", static_cast<int>(k));
+    ClampGroup<D>& g = groups_[k];
+    ar.string("name", g.name);
+    ar.array("members", g.members);
+    fixed(ar, "velocity", g.velocity), fixed(ar, "force", g.force);
+  }
+}
+
+template <int D>
+void Boundaries<D>::check_indices(Archive& ar, int particles) const {
+  for (const ClampGroup<D>& g : groups_)
+    for (int i : g.members)
+      if (i < 0 || i >= particles) ar.fail("clamp group member out of range");
+}
+
+template class Boundaries<2>;
+template class Boundaries<3>;
+
+}  // namespace demlab

@@ -1,0 +1,75 @@
+#pragma once
+// The boundaries of a simulation: plane walls (with their activity) and
+// clamped groups of particles. This part checks their set-up, finds the
+// particles near an active wall for the contact search, moves the walls,
+// adds up their reactions and works and the groups' forces, and follows
+// particle removal and re-ordering. The contact laws compute the wall
+// contacts themselves (ContactLaw::compute_walls); the force schedule
+// (engine/schedule) hands their results here in contact order.
+#include <string>
+#include <vector>
+
+#include "engine/core/particle_store.hpp"
+#include "engine/core/thread_pool.hpp"
+#include "engine/walls/clamp_group.hpp"
+#include "engine/walls/plane_wall.hpp"
+
+namespace demlab {
+
+class Archive;
+struct WallPair;
+
+template <int D>
+class Boundaries {
+ public:
+  using Vec = typename Dim<D>::Vec;
+
+  int add_wall(const Vec& point, const Vec& normal, const Vec& velocity, const std::string& name);
+  void set_wall_active(int wall, bool active);
+  void set_wall_velocity(int wall, const Vec& v);
+  // Members become fixed and non-rotating, with the group's velocity.
+  int add_group(ParticleStore<D>& p, const std::string& name, const std::vector<int>& members, const Vec& velocity);
+  void set_group_velocity(ParticleStore<D>& p, int group, const Vec& v);
+
+  std::vector<PlaneWall<D>>& walls() { return walls_; }
+  const std::vector<PlaneWall<D>>& walls() const { return walls_; }
+  const std::vector<uint8_t>& active() const { return active_; }
+  const std::vector<ClampGroup<D>>& groups() const { return groups_; }
+  int wall_count() const { return static_cast<int>(walls_.size()); }
+
+  // Per particle block (engine/schedule/blocks.hpp), the (particle, wall)
+  // pairs with a gap below the skin, particles in order: the blocks run in
+  // parallel, and joined in block order they are the list of one serial pass.
+  // Empty when no wall is active.
+  const std::vector<std::vector<WallPair>>& find_pairs(const ParticleStore<D>& p, double skin, ThreadPool* pool);
+
+  // A step: the reactions and works are summed into force_sum()/work_sum()
+  // (zeroed by begin_step), then end_forces() makes them the walls' own.
+  void begin_step();
+  Vec* force_sum() { return force_sum_.data(); }
+  double* work_sum() { return work_sum_.data(); }
+  // Adds each wall's work this step to `total` in wall order [J].
+  void end_forces(double& total);
+  // The groups' forces: the members' contact forces (members get no gravity).
+  void sum_group_forces(const ParticleStore<D>& p);
+  void move(double dt);
+
+  // Particle removal (keep[i]: new index or -1) and re-ordering (rank[i]: new index).
+  void remap(const std::vector<int>& keep);
+  void rerank(const std::vector<int>& rank);
+
+  // walls (point, normal, velocity, force, work, name), their activity, the groups.
+  void serialize(Archive& ar);
+  // After loading: indices in range, or a damaged file could crash a step.
+  void check_indices(Archive& ar, int particles) const;
+
+ private:
+  std::vector<PlaneWall<D>> walls_;
+  std::vector<uint8_t> active_;
+  std::vector<ClampGroup<D>> groups_;
+  std::vector<std::vector<WallPair>> block_pairs_;
+  std::vector<Vec> force_sum_;
+  std::vector<double> work_sum_;
+};
+
+}  // namespace demlab
