@@ -12,6 +12,7 @@
 
 #include "engine/core/error.hpp"
 #include "engine/core/version.hpp"
+#include "engine/io/archive.hpp"
 #include "engine/io/checkpoint.hpp"
 #include "lua/bind_common.hpp"
 #include "lua/guarded.hpp"
@@ -233,28 +234,16 @@ void push_value(lua_State* L, ByteReader& r, Checkpointing::Strings& strings) {
   }
 }
 
-void put_identity(ByteWriter& w, const RunIdentity& id) {
-  w.str(id.program_version), w.str(id.git_revision), w.str(id.protocol);
-  w.put(id.protocol_hash), w.put(id.library_hash);
-  w.str(id.material), w.put(id.material_hash);
-  w.put<uint64_t>(id.sets.size());
-  for (const auto& [k, v] : id.sets) w.str(k), w.str(v);
-  w.put(id.seed), w.put<uint8_t>(id.sandboxed), w.str(id.vtk_dir);
-  w.str(id.out), w.str(id.checkpoint_every), w.str(id.checkpoint_path);
-}
-
-RunIdentity get_identity(ByteReader& r) {
-  RunIdentity id;
-  id.program_version = r.str(), id.git_revision = r.str(), id.protocol = r.str();
-  id.protocol_hash = r.get<uint64_t>(), id.library_hash = r.get<uint64_t>();
-  id.material = r.str(), id.material_hash = r.get<uint64_t>();
-  for (uint64_t k = 0, n = r.get<uint64_t>(); k < n; ++k) {
-    std::string key = r.str();
-    id.sets[key] = r.str();
-  }
-  id.seed = r.get<uint64_t>(), id.sandboxed = r.get<uint8_t>(), id.vtk_dir = r.str();
-  id.out = r.str(), id.checkpoint_every = r.str(), id.checkpoint_path = r.str();
-  return id;
+// What the run is, as one member list for writing and reading.
+void serialize_identity(Archive& ar, RunIdentity& id) {
+  ar.string("program_version", id.program_version), ar.string("git_revision", id.git_revision);
+  ar.string("protocol", id.protocol);
+  ar.value("protocol_hash", id.protocol_hash), ar.value("library_hash", id.library_hash);
+  ar.string("material", id.material), ar.value("material_hash", id.material_hash);
+  string_map(ar, "sets", id.sets, [&](std::string& v) { ar.text(v); });
+  ar.value("seed", id.seed), ar.value_as<uint8_t>("sandboxed", id.sandboxed), ar.string("vtk_dir", id.vtk_dir);
+  ar.string("out", id.out), ar.string("checkpoint_every", id.checkpoint_every);
+  ar.string("checkpoint_path", id.checkpoint_path);
 }
 
 // guarded<> entry of every journaled function: the checkpointing object does the work.
@@ -405,7 +394,11 @@ void Checkpointing::write(lua_State* L, const CallPosition& pos, uint32_t name, 
   const auto t0 = std::chrono::steady_clock::now();
   RunContext& rc = context(L);
   ByteWriter w;  // the payload, deflated below
-  put_identity(w, id_);
+  {
+    ArchiveWriter ar(w);
+    RunIdentity id = id_;
+    serialize_identity(ar, id);
+  }
   // where the protocol stands
   w.put<uint64_t>(entries_), w.put(name), w.put(args), w.put<uint8_t>(pos.kind), w.put<int64_t>(pos.done);
   w.put<int64_t>(rc.steps), w.put<int32_t>(rc.vtk_count), w.put<uint64_t>(rc.rows());
@@ -477,7 +470,10 @@ Checkpointing Checkpointing::read(const std::string& file) {
   ByteReader r(payload.data(), payload.size(), what);
   Checkpointing c;
   c.file_ = file;
-  c.id_ = get_identity(r);
+  {
+    ArchiveReader ar(r);
+    serialize_identity(ar, c.id_);
+  }
   c.switch_at_ = r.get<uint64_t>();
   c.switch_name_ = r.get<uint32_t>();
   c.switch_args_ = r.get<uint64_t>();

@@ -11,6 +11,7 @@
 #include <iterator>
 
 #include "engine/core/error.hpp"
+#include "engine/io/archive.hpp"
 
 namespace demlab {
 
@@ -34,53 +35,38 @@ constexpr uint32_t tag(const char (&s)[5]) {
 
 // --- the run record ---
 
-void save_record(ByteWriter& w, const RunRecord& rec) {
-  const size_t sec = w.begin(tag("RECD"));
-  w.put<uint64_t>(rec.text.size());
-  for (const auto& [k, v] : rec.text) w.str(k), w.str(v);
-  w.put<uint64_t>(rec.number.size());
-  for (const auto& [k, v] : rec.number) w.str(k), w.put(v);
-  w.put<uint64_t>(rec.series_order.size());
-  for (const std::string& k : rec.series_order) w.str(k);
-  w.put<uint64_t>(rec.series.size());
-  for (const auto& [k, v] : rec.series) w.str(k), w.vec(v);
-  w.put<uint64_t>(rec.snapshots.size());
-  for (const Snapshot& s : rec.snapshots) {
-    w.put<int32_t>(s.dim), w.put<int64_t>(s.step), w.put(s.time);
-    w.vec(s.x), w.vec(s.r), w.vec(s.v);
-    w.put<uint64_t>(s.fields.size());
-    for (const auto& [k, v] : s.fields) w.str(k), w.vec(v);
+// The run record as one member list, for saving and loading alike.
+void serialize_record(Archive& ar, RunRecord& rec) {
+  ar.begin_section(tag("RECD"), "run record");
+  string_map(ar, "text", rec.text, [&](std::string& v) { ar.text(v); });
+  string_map(ar, "number", rec.number, [&](double& v) { ar.raw(&v, sizeof v); });
+  {
+    Archive::Name n(ar, "series_order");
+    const uint64_t k = ar.count(rec.series_order.size(), sizeof(uint64_t));
+    if (ar.loading()) rec.series_order.assign(k, std::string());
+    for (std::string& name : rec.series_order) ar.text(name);
   }
-  w.end(sec);
+  string_map(ar, "series", rec.series, [&](std::vector<double>& v) { ar.array("values", v); });
+  Archive::Name n(ar, "snapshots");
+  const uint64_t k = ar.count(rec.snapshots.size(), sizeof(int32_t) + sizeof(int64_t) + 5 * sizeof(uint64_t));
+  if (ar.loading()) rec.snapshots.assign(k, Snapshot{});
+  for (Snapshot& s : rec.snapshots) {
+    ar.value_as<int32_t>("dim", s.dim), ar.value_as<int64_t>("step", s.step), ar.value("time", s.time);
+    ar.array("x", s.x), ar.array("r", s.r), ar.array("v", s.v);
+    string_map(ar, "fields", s.fields, [&](std::vector<double>& v) { ar.array("values", v); });
+  }
+  ar.end_section("run record");
+}
+
+void save_record(ByteWriter& w, const RunRecord& rec) {
+  ArchiveWriter ar(w);
+  serialize_record(ar, const_cast<RunRecord&>(rec));  // the writer only reads it
 }
 
 RunRecord load_record(ByteReader& r) {
-  const uint8_t* sec = r.begin(tag("RECD"), "run record");
   RunRecord rec;
-  for (uint64_t k = 0, n = r.get<uint64_t>(); k < n; ++k) {
-    std::string key = r.str();
-    rec.text[key] = r.str();
-  }
-  for (uint64_t k = 0, n = r.get<uint64_t>(); k < n; ++k) {
-    std::string key = r.str();
-    rec.number[key] = r.get<double>();
-  }
-  for (uint64_t k = 0, n = r.get<uint64_t>(); k < n; ++k) rec.series_order.push_back(r.str());
-  for (uint64_t k = 0, n = r.get<uint64_t>(); k < n; ++k) {
-    std::string key = r.str();
-    rec.series[key] = r.vec<double>();
-  }
-  for (uint64_t k = 0, n = r.get<uint64_t>(); k < n; ++k) {
-    Snapshot s;
-    s.dim = r.get<int32_t>(), s.step = r.get<int64_t>(), s.time = r.get<double>();
-    s.x = r.vec<double>(), s.r = r.vec<double>(), s.v = r.vec<double>();
-    for (uint64_t f = 0, nf = r.get<uint64_t>(); f < nf; ++f) {
-      std::string key = r.str();
-      s.fields[key] = r.vec<double>();
-    }
-    rec.snapshots.push_back(std::move(s));
-  }
-  r.end(sec, "run record");
+  ArchiveReader ar(r);
+  serialize_record(ar, rec);
   return rec;
 }
 

@@ -147,6 +147,8 @@ class ByteReader {
   std::string what_;
 };
 
+class Archive;
+void serialize_record(Archive& ar, RunRecord& r);  // the run record's one member list
 void save_record(ByteWriter& w, const RunRecord& r);
 RunRecord load_record(ByteReader& r);
 
