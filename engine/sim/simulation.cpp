@@ -206,6 +206,7 @@ void Simulation<D>::validate() {
   }
   if (p_.size() > 0) {
     try {
+      check_interactions();
       dt_.resolve(critical_time_step_unchecked());
     } catch (const InputError&) {
       dirty_ = true;
@@ -213,6 +214,21 @@ void Simulation<D>::validate() {
     }
   }
   max_disp2_ = std::numeric_limits<double>::infinity();  // force a rebuild
+}
+
+// Every pair of materials that particles use needs a law, checked before
+// the first step instead of when two such particles first come close.
+template <int D>
+void Simulation<D>::check_interactions() const {
+  const int nm = static_cast<int>(materials_.size());
+  std::vector<uint8_t> used(nm, 0);
+  for (uint16_t m : p_.material) used[m] = 1;
+  for (int a = 0; a < nm; ++a)
+    for (int b = a; b < nm; ++b)
+      if (used[a] && used[b] && interaction_[a][b] < 0)
+        input_error("materials '", materials_[a].name, "' and '", materials_[b].name,
+                    "' are both in use but no interaction law is set for that pair of materials "
+                    "(set_interaction gives one)");
 }
 
 template <int D>

@@ -12,9 +12,9 @@
 //   removal and re-ordering (engine/sim/reorder.hpp) follow every part.
 //
 // Set-up changes (particles, materials, walls) mark the simulation dirty; the
-// next step() validates once (masses, inertia, the critical time step,
-// interactions) before it moves anything, so bad input is refused before a
-// single step is taken.
+// next step() validates once (masses, inertia, the critical time step, a law
+// for every pair of materials in use) before it moves anything, so bad input
+// is refused before a single step is taken.
 #include <limits>
 #include <memory>
 #include <string>
@@ -108,6 +108,9 @@ class Simulation {
 
   double critical_time_step();  // eq. 19–20, 28–34
   double time_step();
+  // Masses and inertia from the materials, the skin, Δt against the critical
+  // one, and a contact law for every pair of materials that particles use
+  // (InputError naming both materials otherwise).
   void validate();
   void step(int64_t n = 1);
   // Bonds all particle–particle contacts with a gap of at most gap_tol [m]
@@ -184,6 +187,7 @@ class Simulation {
   using LawSlot = demlab::LawSlot<D>;
 
   void ensure_valid();
+  void check_interactions() const;
   bool needs_rebuild() const;
   void find_wall_pairs();
   void compute_forces(LawTally& tally, bool instant);
