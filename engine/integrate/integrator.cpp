@@ -27,9 +27,8 @@ StepSums Integrator<D>::advance(ParticleStore<D>& p, const LateAdds<D>& late, co
   using Ang = typename T::Ang;
   const GlobalDamping dmp = damping_;
   const Vec gravity = gravity_;
-  // Inlined into the block loop: as a call per particle (GCC's choice for a
-  // body this long) the pass cost 0.32 of the contact pass in the 2D bench
-  // profile, against 0.19 inlined.
+  // Forced inline into the block loop: GCC makes a body this long a call per
+  // particle, which costs the pass a large part of its time in 2D.
   auto body = [&](int i, StepSums& sum) DEMLAB_ALWAYS_INLINE {
     late.add(i, p.f[i], p.t[i]);
     if (!p.is_fixed(i)) {
