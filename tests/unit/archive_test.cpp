@@ -171,6 +171,14 @@ void simulation_digest() {
   EXPECT_TRUE(w.buffer() == w2.buffer());
   b.particles().r[7] *= 1.0 + 1e-15;
   EXPECT_EQ(first_difference(a.digest(), b.digest()), "particles.r");
+  {
+    ByteReader again(w.buffer().data(), w.size(), "test");
+    b.load_state(again);
+    b.set_gravity(Dim<D>::Vec::Constant(-1e-9));
+    EXPECT_EQ(first_difference(a.digest(), b.digest()), "gravity");
+    b.set_time_step(1e-12);
+    EXPECT_EQ(first_difference(a.digest(), b.digest()), "gravity") << "the first difference is named";
+  }
   a.step(1);
   ByteReader again(w.buffer().data(), w.size(), "test");
   b.load_state(again);
