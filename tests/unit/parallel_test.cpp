@@ -14,13 +14,12 @@
 
 #include <algorithm>
 
+#include "engine/io/archive.hpp"
 #include "engine/sim/simulation.hpp"
 #include "tests/support/dem_test_support.hpp"
 
 namespace demlab {
 namespace {
-
-using test::same_bits;
 
 template <int D>
 void build(Simulation<D>& sim, int threads, bool two_laws) {
@@ -71,25 +70,9 @@ void same_bits_for_any_thread_count(int64_t steps, bool two_laws = false) {
     build(many, threads, two_laws);
     EXPECT_EQ(many.threads(), threads);
     many.step(steps);
-    const auto& a = one.particles();
-    const auto& b = many.particles();
-    EXPECT_TRUE(same_bits(a.id, b.id));
-    EXPECT_TRUE(same_bits(a.x, b.x));
-    EXPECT_TRUE(same_bits(a.v, b.v));
-    EXPECT_TRUE(same_bits(a.w, b.w));
-    EXPECT_TRUE(same_bits(a.q, b.q));
-    EXPECT_TRUE(same_bits(a.f, b.f));
-    EXPECT_TRUE(same_bits(a.t, b.t));
-    for (int k = 0; k < one.law_count(); ++k)
-      EXPECT_TRUE(same_bits(one.contacts(k).history, many.contacts(k).history)) << "law " << k;
-    EXPECT_TRUE(same_bits(one.energy(), many.energy()));
-    EXPECT_TRUE(same_bits(one.stats(), many.stats()));
-    for (size_t w = 0; w < one.walls().size(); ++w) {
-      EXPECT_TRUE(same_bits(one.walls()[w].force, many.walls()[w].force)) << one.walls()[w].name;
-      EXPECT_TRUE(same_bits(one.walls()[w].work, many.walls()[w].work)) << one.walls()[w].name;
-    }
-    for (size_t g = 0; g < one.groups().size(); ++g)
-      EXPECT_TRUE(same_bits(one.groups()[g].force, many.groups()[g].force)) << one.groups()[g].name;
+    // The whole state, as a checkpoint holds it (particles, contact
+    // histories, walls, groups, energies, statistics), member by member.
+    EXPECT_EQ(first_difference(one.digest(), many.digest()), "");
   }
 }
 

@@ -9,13 +9,12 @@
 
 #include <random>
 
+#include "engine/io/archive.hpp"
 #include "engine/sim/simulation.hpp"
 #include "tests/support/dem_test_support.hpp"
 
 namespace demlab {
 namespace {
-
-using test::same_bits;
 
 // The CIMNE law: a bonded block crushed against a side wall under gravity
 // and local damping (bonds break, contacts slide, the lists are rebuilt).
@@ -67,40 +66,9 @@ void one_call_equals_single_steps(Build build, int threads, int64_t steps) {
   ASSERT_GT(single.energy().kinetic_rotation, 0.0);
   ASSERT_GT(single.stats().mean_contact_force, 0.0);
   ASSERT_GT(single.stats().unbalanced_ratio, 0.0);
-  const auto& a = one_call.particles();
-  const auto& b = single.particles();
-  EXPECT_TRUE(same_bits(a.x, b.x));
-  EXPECT_TRUE(same_bits(a.v, b.v));
-  EXPECT_TRUE(same_bits(a.w, b.w));
-  EXPECT_TRUE(same_bits(a.q, b.q));
-  EXPECT_TRUE(same_bits(a.f, b.f));
-  EXPECT_TRUE(same_bits(a.t, b.t));
-  const Energy& ea = one_call.energy();
-  const Energy& eb = single.energy();
-  EXPECT_EQ(ea.kinetic_translation, eb.kinetic_translation);
-  EXPECT_EQ(ea.kinetic_rotation, eb.kinetic_rotation);
-  EXPECT_EQ(ea.elastic, eb.elastic);
-  EXPECT_EQ(ea.damping_global, eb.damping_global);
-  EXPECT_EQ(ea.damping_contact, eb.damping_contact);
-  EXPECT_EQ(ea.friction, eb.friction);
-  EXPECT_EQ(ea.bond_breakage, eb.bond_breakage);
-  EXPECT_EQ(ea.wall_work, eb.wall_work);
-  EXPECT_EQ(ea.clamp_work, eb.clamp_work);
-  EXPECT_EQ(ea.gravity_work, eb.gravity_work);
-  const StepStats& sa = one_call.stats();
-  const StepStats& sb = single.stats();
-  EXPECT_EQ(sa.contacts, sb.contacts);
-  EXPECT_EQ(sa.wall_contacts, sb.wall_contacts);
-  EXPECT_EQ(sa.bonds_intact, sb.bonds_intact);
-  EXPECT_EQ(sa.broken_tension, sb.broken_tension);
-  EXPECT_EQ(sa.broken_shear, sb.broken_shear);
-  EXPECT_EQ(sa.mean_contact_force, sb.mean_contact_force);
-  EXPECT_EQ(sa.unbalanced_ratio, sb.unbalanced_ratio);
-  EXPECT_EQ(sa.rebuilds, sb.rebuilds);
-  for (size_t w = 0; w < one_call.walls().size(); ++w) {
-    EXPECT_TRUE(same_bits(one_call.walls()[w].force, single.walls()[w].force));
-    EXPECT_EQ(one_call.walls()[w].work, single.walls()[w].work);
-  }
+  // The whole state, as a checkpoint holds it (particles, contact histories,
+  // walls, groups, energies, statistics), member by member.
+  EXPECT_EQ(first_difference(one_call.digest(), single.digest()), "");
 }
 
 TEST(StepCall, OneCallEqualsSingleStepsCimne2D) {
