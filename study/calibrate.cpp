@@ -178,9 +178,243 @@ void name_unreached(CalibrationResult& res, const MacroTargets& t, const Calibra
   }
 }
 
+// One calibration, its stages in the order they run: first_guess (the
+// parameters to start from and the secant priors), iterate (the similarity
+// and secant steps until the targets are met or the budget is spent),
+// choose (the best iterate) and report (its statistics over the seeds and
+// the calibrated material file). The state the stages share lives here.
+class Calibration {
+ public:
+  Calibration(const MaterialFile& material, const CalibrationOptions& o)
+      : material_(material), o_(o), t_(material.macro), dimtag_(std::to_string(o.dim) + "d"),
+        start_(std::chrono::steady_clock::now()) {
+    res_.report_dir = o.out_dir.empty() ? material.name + "_calibration_" + dimtag_ : o.out_dir;
+    runner_.dir = res_.report_dir;
+    has_Et_ = std::isfinite(t_.E_tension) && t_.E_tension > 0;
+  }
+
+  CalibrationResult run() {
+    first_guess();
+    for (const char* sub : {"materials", "runs"}) fs::create_directories(fs::path(res_.report_dir) / sub);
+    iterate();
+    report(choose());
+    return std::move(res_);
+  }
+
+ private:
+  void say(const std::string& s) const {
+    if (!o_.quiet) std::cerr << s << "\n";
+  }
+
+  // The material's own parameters, or the shipped (or given) relation table's inversion of the targets.
+  void first_guess() {
+    p_ = o_.dim == 3 ? material_.params_3d : material_.params;
+    knc_knt_ = p_.at("knc") / p_.at("knt");
+    const std::string table_path = o_.relation_table == "auto" ? shipped_relation_table(o_.dim) : o_.relation_table;
+    if (table_path.empty()) {
+      res_.first_guess = material_.file.empty() ? "the material's parameters" : material_.file;
+      return;
+    }
+    const RelationTable table = load_relation_table(table_path, material_.reference_radius);
+    const FirstGuess guess = demlab::first_guess(table, material_, p_);
+    p_ = guess.params;
+    nu_search_.prior_slope = table.a[1];
+    ratio_search_.prior_slope = table.c[1];
+    res_.first_guess = table_path;
+    say("first guess from the relation table " + table_path + " (" + std::to_string(table.rows) + " samples): K_T/K_nc = " +
+        fmt(guess.kt_knc) + (guess.clamped_kt ? " (at the table's edge)" : "") + ", R_T/R_n = " + fmt(guess.rt_rn) +
+        (guess.clamped_rt ? " (at the table's edge)" : ""));
+  }
+
+  // Every target within its tolerance, except those found out of reach.
+  bool within(const Macro& m) const {
+    return m.ok && std::abs(m.E / t_.E - 1) <= o_.tol_E && (nu_frozen_ || std::abs(m.nu - t_.nu) <= o_.tol_nu) &&
+           (ratio_frozen_ || std::abs(m.sigma_c / t_.sigma_c - 1) <= o_.tol_sigma) &&
+           std::abs(m.sigma_t / t_.sigma_t - 1) <= o_.tol_sigma &&
+           (!has_Et_ || std::abs(m.E_tension / t_.E_tension - 1) <= o_.tol_E);
+  }
+
+  void iterate() {
+    say("calibrating '" + material_.name + "' in " + dimtag_ + ": targets E = " + fmt(t_.E) + " Pa, nu = " + fmt(t_.nu) +
+        ", sigma_c = " + fmt(t_.sigma_c) + " Pa, sigma_t = " + fmt(t_.sigma_t) + " Pa; each iteration on " +
+        std::to_string(o_.seeds) + " packing seed(s), their mean matched");
+    say(" it      knc        kt/knc   rt/rn    rn          E [Pa]      nu      sigma_c     sigma_t    tests");
+    const int per_iteration = 2 * o_.seeds;
+    for (int it = 0; runner_.tests + per_iteration <= o_.max_tests; ++it)
+      if (!step(it)) break;
+    const bool reachable_met = !res_.steps.empty() && within(res_.steps.back().measured);
+    if (!reachable_met && !failed_)
+      res_.messages.push_back("the budget of " + std::to_string(o_.max_tests) + " virtual tests was spent before every " +
+                              (nu_frozen_ || ratio_frozen_ ? "reachable " : "") + "target was within tolerance");
+  }
+
+  // One iteration: the virtual tests of p_, then the next p_. false: stop.
+  bool step(int it) {
+    CalibrationStep step{it, p_, {}, runner_.run(p_, "it" + std::to_string(it))};
+    step.measured = mean_of(step.seeds);
+    const Macro& m = step.measured;
+    res_.steps.push_back(step);
+    const auto g = micro_groups_of(p_, material_.reference_radius);
+    char line[256];
+    std::snprintf(line, sizeof line, "%3d  %10.4g  %7.4f  %7.4f  %10.4g  %10.4g  %6.4f  %10.4g  %10.4g  %3d", it,
+                  p_.at("knc"), g.at("kt_knc"), g.at("rt_rn"), p_.at("rn"), m.E, m.nu, m.sigma_c, m.sigma_t,
+                  runner_.tests);
+    say(line);
+    if (!m.ok) {
+      failed_ = true;
+      res_.messages.push_back("iteration " + std::to_string(it) + ": the virtual tests gave no result: " + m.error);
+      name_unreached(res_, t_, o_, "the step to K_T/K_nc = " + fmt(g.at("kt_knc")) + ", R_T/R_n = " +
+                                       fmt(g.at("rt_rn")) + " left what the protocol accepts");
+      return false;
+    }
+    if (within(m)) {
+      res_.converged = !nu_frozen_ && !ratio_frozen_;
+      return false;
+    }
+    next_parameters(step, std::log(g.at("kt_knc")), std::log(g.at("rt_rn")));
+    return true;
+  }
+
+  // The similarity steps, exact for E and the strengths' scale, and the
+  // secant steps on x = ln(K_T/K_nc) for ν and y = ln(R_T/R_n) for σc/σt.
+  void next_parameters(const CalibrationStep& step, double x, double y) {
+    const Macro& m = step.measured;
+    const double knc = p_.at("knc") * t_.E / m.E;
+    const double rn = p_.at("rn") * t_.sigma_t / m.sigma_t;
+    const double x_new = nu_frozen_ ? x : nu_step(m, x);
+    const double y_new = ratio_frozen_ ? y : ratio_step(m, y);
+    p_["knc"] = knc;
+    p_["kt"] = std::exp(x_new) * knc;
+    p_["knt"] = has_Et_ ? p_.at("knt") * (knc / step.params.at("knc")) * t_.E_tension / m.E_tension : knc / knc_knt_;
+    p_["rn"] = rn;
+    p_["rt"] = std::exp(y_new) * rn;
+  }
+
+  // A target found out of reach freezes its group at the bound; the others go on.
+  double nu_step(const Macro& m, double x) {
+    const double x_new = nu_search_.next(x, m.nu - t_.nu, std::log(kKtMin), std::log(kKtMax));
+    if (x_new == x && std::abs(m.nu - t_.nu) > o_.tol_nu) {
+      res_.messages.push_back("target nu = " + fmt(t_.nu) +
+                              " is outside what the model reaches on this specimen: closest reachable nu = " +
+                              fmt(m.nu) + " (K_T/K_nc at its bound " + fmt(std::exp(x)) + "); the other targets go on");
+      nu_frozen_ = true;
+    }
+    return x_new;
+  }
+
+  double ratio_step(const Macro& m, double y) {
+    const double ratio_target = std::log(t_.sigma_c / t_.sigma_t);
+    const double y_new =
+        ratio_search_.next(y, std::log(m.sigma_c / m.sigma_t) - ratio_target, std::log(kRtMin), std::log(kRtMax));
+    const bool stalled = ratio_stalled();
+    if ((y_new == y || stalled) && std::abs(m.sigma_c / t_.sigma_c - 1) > o_.tol_sigma) {
+      res_.messages.push_back("target sigma_c/sigma_t = " + fmt(t_.sigma_c / t_.sigma_t) +
+                              " is outside what the model reaches: closest reachable ratio = " +
+                              fmt(closest_ratio(m, ratio_target)) +
+                              (y_new == y ? " (R_T/R_n at its bound " + fmt(std::exp(y)) + ")"
+                                          : " (it no longer responds to R_T/R_n: three steps, no closer)") +
+                              "; sigma_c is left out, the other targets go on");
+      ratio_frozen_ = true;
+    }
+    return y_new;
+  }
+
+  // σc/σt plateaus in R_T/R_n: three steps without getting 10 % closer mean it no longer responds.
+  bool ratio_stalled() const {
+    const auto& h = ratio_search_.history;
+    if (h.size() < 4) return false;
+    double before = 1e300, recent = 1e300;
+    for (size_t k = 0; k + 3 < h.size(); ++k) before = std::min(before, std::abs(h[k].second));
+    for (size_t k = h.size() - 3; k < h.size(); ++k) recent = std::min(recent, std::abs(h[k].second));
+    return recent > 0.9 * before;
+  }
+
+  double closest_ratio(const Macro& m, double ratio_target) const {
+    double best = m.sigma_c / m.sigma_t;
+    for (const auto& st : res_.steps)
+      if (st.measured.ok && std::abs(std::log(st.measured.sigma_c / st.measured.sigma_t) - ratio_target) <
+                                std::abs(std::log(best) - ratio_target))
+        best = st.measured.sigma_c / st.measured.sigma_t;
+    return best;
+  }
+
+  // The best iterate, by the worst normalised error over the targets still in reach.
+  const CalibrationStep& choose() {
+    const CalibrationStep* best = nullptr;
+    double best_score = 1e300;
+    for (const auto& s : res_.steps) {
+      if (!s.measured.ok) continue;
+      const Macro& m = s.measured;
+      double score = std::max(std::abs(m.E / t_.E - 1) / o_.tol_E, std::abs(m.sigma_t / t_.sigma_t - 1) / o_.tol_sigma);
+      if (!nu_frozen_) score = std::max(score, std::abs(m.nu - t_.nu) / o_.tol_nu);
+      if (!ratio_frozen_) score = std::max(score, std::abs(m.sigma_c / t_.sigma_c - 1) / o_.tol_sigma);
+      if (score <= best_score) {
+        best_score = score;
+        best = &s;
+      }
+    }
+    res_.virtual_tests = runner_.tests;
+    if (!best)
+      simulation_error("calibration of '", material_.name, "': no virtual test gave a result; ",
+                       res_.messages.empty() ? "" : res_.messages.back());
+    return *best;
+  }
+
+  // Mean and spread over the seeds of one target, from the chosen iteration's runs.
+  TargetResult stats(double Macro::*get, const char* key, double target, bool relative, double tol) const {
+    std::vector<double> v;
+    for (const Macro& m : res_.final_runs)
+      if (m.ok) v.push_back(m.*get);
+    TargetResult r{key, target, 0, 0, 0, tol, false};
+    if (v.empty()) return r;
+    for (double x : v) r.mean += x / v.size();
+    for (double x : v) r.sd += (x - r.mean) * (x - r.mean);
+    r.sd = v.size() > 1 ? std::sqrt(r.sd / (v.size() - 1)) : 0.0;
+    r.error = relative ? r.mean / target - 1 : r.mean - target;
+    r.within = std::abs(r.error) <= tol;
+    return r;
+  }
+
+  // The chosen iteration's statistics and the calibrated material file.
+  void report(const CalibrationStep& best) {
+    const LawParams final_params = best.params;
+    res_.final_runs = best.seeds;
+    res_.targets = {stats(&Macro::E, "E", t_.E, true, o_.tol_E), stats(&Macro::nu, "nu", t_.nu, false, o_.tol_nu),
+                    stats(&Macro::sigma_c, "sigma_c", t_.sigma_c, true, o_.tol_sigma),
+                    stats(&Macro::sigma_t, "sigma_t", t_.sigma_t, true, o_.tol_sigma)};
+    if (has_Et_) res_.targets.push_back(stats(&Macro::E_tension, "E_tension", t_.E_tension, true, o_.tol_E));
+    res_.calibrated = material_;
+    res_.calibrated.name = material_.name + "_calibrated_" + dimtag_;
+    (o_.dim == 3 ? res_.calibrated.params_3d : res_.calibrated.params) = final_params;
+    std::ostringstream notes;
+    notes << "calibrated by demlab " << kVersion << " (" << kGitRevision << ") in " << dimtag_ << " with "
+          << runner_.tests << " virtual tests; packing seeds " << o_.seed << ".." << o_.seed + o_.seeds - 1
+          << "; achieved";
+    for (const auto& r : res_.targets) notes << " " << r.key << " = " << fmt(r.mean) << " ± " << fmt(r.sd, 2);
+    res_.calibrated.notes = notes.str();
+    res_.material_path = (fs::path(res_.report_dir) / (res_.calibrated.name + ".json")).string();
+    write_material_file(res_.material_path, res_.calibrated);
+    res_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+  const MaterialFile& material_;
+  const CalibrationOptions& o_;
+  const MacroTargets& t_;
+  const std::string dimtag_;
+  const std::chrono::steady_clock::time_point start_;
+  CalibrationResult res_;
+  Runner runner_{material_, o_, {}};  // its folder is set with res_.report_dir
+  LawParams p_;
+  double knc_knt_ = 1.0;
+  bool has_Et_ = false;
+  Secant nu_search_{-0.08, true, {}};   // dν/d ln(K_T/K_nc): ν falls with K_T/K_nc (eq. 107)
+  Secant ratio_search_{0.5, false, {}};  // d ln(σc/σt)/d ln(R_T/R_n): stronger shear bonds raise σc
+  bool nu_frozen_ = false, ratio_frozen_ = false, failed_ = false;
+};
+
 }  // namespace
 
-CalibrationResult calibrate(const MaterialFile& material, const CalibrationOptions& o_in) {
+CalibrationOptions check_calibration(const MaterialFile& material, const CalibrationOptions& o_in) {
   CalibrationOptions o = o_in;
   if (o.dim != 2 && o.dim != 3) input_error("--dim = ", o.dim, ", expected 2 or 3");
   if (material.law != "cimne_bonded")
@@ -203,182 +437,17 @@ CalibrationResult calibrate(const MaterialFile& material, const CalibrationOptio
   if (o.tension_protocol.empty()) o.tension_protocol = source_dir() + "/tests_lab/uniaxial_tension_" + dimtag + ".lua";
   for (const auto& p : {o.compression_protocol, o.tension_protocol})
     if (!fs::exists(p)) input_error("calibration protocol '", p, "' does not exist");
-
-  CalibrationResult res;
-  res.report_dir = o.out_dir.empty() ? material.name + "_calibration_" + dimtag : o.out_dir;
-  for (const char* sub : {"materials", "runs"}) fs::create_directories(fs::path(res.report_dir) / sub);
-  const auto start = std::chrono::steady_clock::now();
-  Runner runner{material, o, res.report_dir};
-
-  LawParams p = o.dim == 3 && !material.params_3d.empty() ? material.params_3d : material.params;
   if (o.dim == 3 && material.params_3d.empty())
     input_error("material '", material.name, "' has no params_3d: give a 3D first guess to calibrate in 3D");
+  const LawParams& p = o.dim == 3 ? material.params_3d : material.params;
   for (const char* k : {"knc", "knt", "kt", "rn", "rt"})
     if (!p.count(k) || !(p.at(k) > 0)) input_error("material '", material.name, "': first guess lacks a positive '", k, "'");
-  const double R = material.reference_radius;
-  const double knc_knt = p.at("knc") / p.at("knt");
-  const double ratio_target = std::log(t.sigma_c / t.sigma_t);
-  Secant nu_search{-0.08, true, {}};        // dν/d ln(K_T/K_nc): ν falls with K_T/K_nc (eq. 107)
-  Secant ratio_search{0.5, false, {}};       // d ln(σc/σt)/d ln(R_T/R_n): stronger shear bonds raise σc
-  auto say = [&](const std::string& s) {
-    if (!o.quiet) std::cerr << s << "\n";
-  };
-  const std::string table_path = o.relation_table == "auto" ? shipped_relation_table(o.dim) : o.relation_table;
-  if (!table_path.empty()) {
-    const RelationTable table = load_relation_table(table_path, R);
-    const FirstGuess guess = first_guess(table, material, p);
-    p = guess.params;
-    nu_search.prior_slope = table.a[1];
-    ratio_search.prior_slope = table.c[1];
-    res.first_guess = table_path;
-    say("first guess from the relation table " + table_path + " (" + std::to_string(table.rows) + " samples): K_T/K_nc = " +
-        fmt(guess.kt_knc) + (guess.clamped_kt ? " (at the table's edge)" : "") + ", R_T/R_n = " + fmt(guess.rt_rn) +
-        (guess.clamped_rt ? " (at the table's edge)" : ""));
-  } else {
-    res.first_guess = material.file.empty() ? "the material's parameters" : material.file;
-  }
-  const bool has_Et = std::isfinite(t.E_tension) && t.E_tension > 0;
+  return o;
+}
 
-  // A target found out of reach freezes its group at the bound; the others go on.
-  bool nu_frozen = false, ratio_frozen = false, failed = false;
-  auto within = [&](const Macro& m) {
-    return m.ok && std::abs(m.E / t.E - 1) <= o.tol_E && (nu_frozen || std::abs(m.nu - t.nu) <= o.tol_nu) &&
-           (ratio_frozen || std::abs(m.sigma_c / t.sigma_c - 1) <= o.tol_sigma) &&
-           std::abs(m.sigma_t / t.sigma_t - 1) <= o.tol_sigma &&
-           (!has_Et || std::abs(m.E_tension / t.E_tension - 1) <= o.tol_E);
-  };
-  say("calibrating '" + material.name + "' in " + dimtag + ": targets E = " + fmt(t.E) + " Pa, nu = " + fmt(t.nu) +
-      ", sigma_c = " + fmt(t.sigma_c) + " Pa, sigma_t = " + fmt(t.sigma_t) + " Pa; each iteration on " +
-      std::to_string(o.seeds) + " packing seed(s), their mean matched");
-  say(" it      knc        kt/knc   rt/rn    rn          E [Pa]      nu      sigma_c     sigma_t    tests");
-  const int per_iteration = 2 * o.seeds;
-  for (int it = 0; runner.tests + per_iteration <= o.max_tests; ++it) {
-    CalibrationStep step{it, p, {}, runner.run(p, "it" + std::to_string(it))};
-    step.measured = mean_of(step.seeds);
-    const Macro& m = step.measured;
-    res.steps.push_back(step);
-    const auto g = micro_groups_of(p, R);
-    char line[256];
-    std::snprintf(line, sizeof line, "%3d  %10.4g  %7.4f  %7.4f  %10.4g  %10.4g  %6.4f  %10.4g  %10.4g  %3d", it, p.at("knc"),
-                  g.at("kt_knc"), g.at("rt_rn"), p.at("rn"), m.E, m.nu, m.sigma_c, m.sigma_t, runner.tests);
-    say(line);
-    if (!m.ok) {
-      failed = true;
-      res.messages.push_back("iteration " + std::to_string(it) + ": the virtual tests gave no result: " + m.error);
-      name_unreached(res, t, o, "the step to K_T/K_nc = " + fmt(g.at("kt_knc")) + ", R_T/R_n = " + fmt(g.at("rt_rn")) +
-                                    " left what the protocol accepts");
-      break;
-    }
-    if (within(m)) {
-      res.converged = !nu_frozen && !ratio_frozen;
-      break;
-    }
-    // The similarity steps, exact for E and the strengths' scale.
-    const double knc = p.at("knc") * t.E / m.E;
-    const double rn = p.at("rn") * t.sigma_t / m.sigma_t;
-    const double x = std::log(g.at("kt_knc")), y = std::log(g.at("rt_rn"));
-    double x_new = x, y_new = y;
-    if (!nu_frozen) {
-      x_new = nu_search.next(x, m.nu - t.nu, std::log(kKtMin), std::log(kKtMax));
-      if (x_new == x && std::abs(m.nu - t.nu) > o.tol_nu) {
-        res.messages.push_back("target nu = " + fmt(t.nu) + " is outside what the model reaches on this specimen: closest reachable nu = " +
-                               fmt(m.nu) + " (K_T/K_nc at its bound " + fmt(std::exp(x)) + "); the other targets go on");
-        nu_frozen = true;
-      }
-    }
-    if (!ratio_frozen) {
-      y_new = ratio_search.next(y, std::log(m.sigma_c / m.sigma_t) - ratio_target, std::log(kRtMin), std::log(kRtMax));
-      // σc/σt plateaus in R_T/R_n: three steps without getting 10 % closer mean it no longer responds.
-      const auto& h = ratio_search.history;
-      bool stalled = false;
-      if (h.size() >= 4) {
-        double before = 1e300, recent = 1e300;
-        for (size_t k = 0; k + 3 < h.size(); ++k) before = std::min(before, std::abs(h[k].second));
-        for (size_t k = h.size() - 3; k < h.size(); ++k) recent = std::min(recent, std::abs(h[k].second));
-        stalled = recent > 0.9 * before;
-      }
-      auto closest_ratio = [&] {
-        double best = m.sigma_c / m.sigma_t;
-        for (const auto& st : res.steps)
-          if (st.measured.ok && std::abs(std::log(st.measured.sigma_c / st.measured.sigma_t) - ratio_target) <
-                                    std::abs(std::log(best) - ratio_target))
-            best = st.measured.sigma_c / st.measured.sigma_t;
-        return best;
-      };
-      if ((y_new == y || stalled) && std::abs(m.sigma_c / t.sigma_c - 1) > o.tol_sigma) {
-        res.messages.push_back("target sigma_c/sigma_t = " + fmt(t.sigma_c / t.sigma_t) +
-                               " is outside what the model reaches: closest reachable ratio = " + fmt(closest_ratio()) +
-                               (y_new == y ? " (R_T/R_n at its bound " + fmt(std::exp(y)) + ")"
-                                         : " (it no longer responds to R_T/R_n: three steps, no closer)") +
-                             "; sigma_c is left out, the other targets go on");
-        ratio_frozen = true;
-      }
-    }
-    p["knc"] = knc;
-    p["kt"] = std::exp(x_new) * knc;
-    p["knt"] = has_Et ? p.at("knt") * (knc / step.params.at("knc")) * t.E_tension / m.E_tension : knc / knc_knt;
-    p["rn"] = rn;
-    p["rt"] = std::exp(y_new) * rn;
-  }
-  const bool reachable_met = !res.steps.empty() && within(res.steps.back().measured);
-  if (!reachable_met && !failed)
-    res.messages.push_back("the budget of " + std::to_string(o.max_tests) + " virtual tests was spent before every " +
-                           (nu_frozen || ratio_frozen ? "reachable " : "") + "target was within tolerance");
-
-  // The best iterate, by the worst normalised error over the targets still in reach.
-  const CalibrationStep* best = nullptr;
-  double best_score = 1e300;
-  for (const auto& s : res.steps) {
-    if (!s.measured.ok) continue;
-    const Macro& m = s.measured;
-    double score = std::max(std::abs(m.E / t.E - 1) / o.tol_E, std::abs(m.sigma_t / t.sigma_t - 1) / o.tol_sigma);
-    if (!nu_frozen) score = std::max(score, std::abs(m.nu - t.nu) / o.tol_nu);
-    if (!ratio_frozen) score = std::max(score, std::abs(m.sigma_c / t.sigma_c - 1) / o.tol_sigma);
-    if (score <= best_score) {
-      best_score = score;
-      best = &s;
-    }
-  }
-  if (!best) {
-    res.virtual_tests = runner.tests;
-    simulation_error("calibration of '", material.name, "': no virtual test gave a result; ",
-                     res.messages.empty() ? "" : res.messages.back());
-  }
-  const LawParams final_params = best->params;
-  res.final_runs = best->seeds;
-  res.virtual_tests = runner.tests;
-
-  auto stats = [&](auto get, const char* key, double target, bool relative, double tol) {
-    std::vector<double> v;
-    for (const Macro& m : res.final_runs)
-      if (m.ok) v.push_back(get(m));
-    TargetResult r{key, target, 0, 0, 0, tol, false};
-    if (v.empty()) return r;
-    for (double x : v) r.mean += x / v.size();
-    for (double x : v) r.sd += (x - r.mean) * (x - r.mean);
-    r.sd = v.size() > 1 ? std::sqrt(r.sd / (v.size() - 1)) : 0.0;
-    r.error = relative ? r.mean / target - 1 : r.mean - target;
-    r.within = std::abs(r.error) <= tol;
-    return r;
-  };
-  res.targets = {stats([](const Macro& m) { return m.E; }, "E", t.E, true, o.tol_E),
-                 stats([](const Macro& m) { return m.nu; }, "nu", t.nu, false, o.tol_nu),
-                 stats([](const Macro& m) { return m.sigma_c; }, "sigma_c", t.sigma_c, true, o.tol_sigma),
-                 stats([](const Macro& m) { return m.sigma_t; }, "sigma_t", t.sigma_t, true, o.tol_sigma)};
-  if (has_Et) res.targets.push_back(stats([](const Macro& m) { return m.E_tension; }, "E_tension", t.E_tension, true, o.tol_E));
-
-  res.calibrated = material;
-  res.calibrated.name = material.name + "_calibrated_" + dimtag;
-  (o.dim == 3 ? res.calibrated.params_3d : res.calibrated.params) = final_params;
-  std::ostringstream notes;
-  notes << "calibrated by demlab " << kVersion << " (" << kGitRevision << ") in " << dimtag << " with "
-        << runner.tests << " virtual tests; packing seeds " << o.seed << ".." << o.seed + o.seeds - 1 << "; achieved";
-  for (const auto& r : res.targets) notes << " " << r.key << " = " << fmt(r.mean) << " ± " << fmt(r.sd, 2);
-  res.calibrated.notes = notes.str();
-  res.material_path = (fs::path(res.report_dir) / (res.calibrated.name + ".json")).string();
-  write_material_file(res.material_path, res.calibrated);
-  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return res;
+CalibrationResult calibrate(const MaterialFile& material, const CalibrationOptions& options) {
+  const CalibrationOptions o = check_calibration(material, options);
+  return Calibration(material, o).run();
 }
 
 }  // namespace demlab

@@ -77,7 +77,15 @@ struct CalibrationResult {
   std::string first_guess;               // where the first parameters came from (a relation table or the material)
 };
 
-// Throws InputError for targets that are missing or not physical (ν ≥ 0.5, E ≤ 0, σt ≥ σc).
+// The check stage, before any work: InputError for targets that are missing
+// or not physical (ν ≥ 0.5, E ≤ 0, σt ≥ σc), options out of range, missing
+// protocols or first-guess parameters. Returns the options with their
+// defaults filled in (the protocols of the dimension), so a caller can check
+// more (cli/cmd_calibrate.cpp checks --set against the protocols).
+CalibrationOptions check_calibration(const MaterialFile& material, const CalibrationOptions& options);
+
+// check_calibration, then the first guess, the iteration, the choice of the
+// best iterate and the calibrated material file (study/calibrate.cpp).
 CalibrationResult calibrate(const MaterialFile& material, const CalibrationOptions& options);
 
 // Writes index.md, summary.json and the figures of a calibration into result.report_dir.
