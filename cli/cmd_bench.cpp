@@ -2,7 +2,6 @@
 // with --repeat K > 1, one more line per case with the median over the K runs
 // and the spread (max − min)/median, a measure of the machine's noise.
 #include <algorithm>
-#include <boost/program_options.hpp>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -10,7 +9,9 @@
 
 #include "cli/bench_cases.hpp"
 #include "cli/bench_vs.hpp"
+#include "cli/command_line.hpp"
 #include "cli/commands.hpp"
+#include "cli/exit_codes.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/thread_pool.hpp"
 
@@ -50,31 +51,25 @@ int cmd_bench(int argc, char** argv) {
   std::string case_name = "all";
   bench::CaseOptions opt;
   int repeat = 1;
-  po::options_description desc("demlab bench [options]");
-  desc.add_options()("help,h", "this help")
-      ("case", po::value(&case_name)->default_value("all"), "a case name, or 'all'")
+  CommandLine cl("bench",
+                 "demlab bench [options]\n\n"
+                 "Engine throughput benchmarks, one JSON line per case (demlab bench --vs --help: the\n"
+                 "side-by-side comparison of bench/vs/).");
+  cl.add()("case", po::value(&case_name)->default_value("all"), "a case name, or 'all'")
       ("steps", po::value(&opt.steps)->default_value(-1), "timed steps per run (-1: the case's default)")
       ("particles", po::value(&opt.particles)->default_value(20000), "particles per specimen")
-      ("repeat", po::value(&repeat)->default_value(1), "runs per case; > 1 adds a median line")
-      ("threads", po::value(&opt.threads)->default_value(1), "engine threads (results are the same for any count)")
-      ("seed", po::value(&opt.seed)->default_value(1), "specimen seed")
-      ("dump", po::value(&opt.dump), "write the final state of the last run to this file (for checking physics)");
-  po::variables_map vm;
-  try {
-    po::store(po::parse_command_line(argc, argv, desc), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    input_error(e.what());
-  }
-  if (vm.count("help")) {
-    std::cout << desc << "\ncases:\n";
+      ("repeat", po::value(&repeat)->default_value(1), "runs per case; > 1 adds a median line");
+  cl.threads(&opt.threads, 1, "engine threads (results are the same for any count)");
+  cl.seed(&opt.seed, "specimen seed");
+  cl.add()("dump", po::value(&opt.dump), "write the final state of the last run to this file (for checking physics)");
+  if (!cl.parse(argc, argv)) {
+    std::cout << "cases:\n";
     for (const auto& c : bench::cases())
       std::cout << "  " << c.name << " (default " << c.default_steps << " steps): " << c.help << "\n";
-    return 0;
+    return kExitOk;
   }
   if (opt.particles < 2) input_error("--particles ", opt.particles, ": expected at least 2");
   if (repeat < 1) input_error("--repeat ", repeat, ": expected at least 1");
-  if (opt.threads < 1) input_error("--threads ", opt.threads, ": expected at least 1");
   set_default_threads(opt.threads);
   std::vector<const bench::CaseInfo*> run;
   if (case_name == "all") {
@@ -111,7 +106,7 @@ int cmd_bench(int argc, char** argv) {
       std::cout << m.dump() << std::endl;
     }
   }
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace demlab::cli

@@ -1,10 +1,12 @@
 // demlab calibrate MATERIAL [--dim 2|3] [--out DIR]: micro parameters for a
 // material's macro targets, by virtual compression and tension tests.
-#include <boost/program_options.hpp>
 #include <filesystem>
 #include <iostream>
 
+#include "cli/command_line.hpp"
 #include "cli/commands.hpp"
+#include "cli/exit_codes.hpp"
+#include "cli/protocol_check.hpp"
 #include "engine/core/error.hpp"
 #include "lua/lua_state.hpp"
 #include "materials/material_file.hpp"
@@ -25,61 +27,15 @@ MaterialFile load_material(const std::string& what) {
   input_error("material '", what, "': no such file, and no ", named.string());
 }
 
-}  // namespace
+// Everything the calibration can be told wrong before its first virtual test:
+// the material and options (study's check stage) and --set against both protocols.
+void check_before_work(const MaterialFile& m, const CalibrationOptions& o) {
+  const CalibrationOptions resolved = check_calibration(m, o);
+  for (const std::string& protocol : {resolved.compression_protocol, resolved.tension_protocol})
+    check_set_names(protocol, resolved.set);
+}
 
-int calibrate_main(int argc, char** argv, const std::string& default_material_name, int missed_exit) {
-  std::string material = default_material_name;
-  CalibrationOptions o;
-  std::vector<std::string> sets;
-  po::options_description opts(
-      "demlab calibrate [MATERIAL] [options]\n\n"
-      "Finds micro parameters whose virtual compression and tension tests reproduce the material's\n"
-      "macro targets (E, nu, sigma_c, sigma_t), writes them as a new material file and a report.\n"
-      "MATERIAL is a material file, a name from materials/, or 'default' (the embedded default).\nOptions");
-  opts.add_options()("help,h", "show this help")("dim", po::value(&o.dim)->default_value(2), "2 or 3")(
-      "out,o", po::value(&o.out_dir), "report folder (default: <material>_calibration_<dim>d)")(
-      "set,s", po::value(&sets)->composing(), "protocol parameter name=value for every virtual test (repeatable)")(
-      "max-tests", po::value(&o.max_tests)->default_value(36), "virtual-test budget (2 per seed per iteration)")(
-      "seeds", po::value(&o.seeds)->default_value(3), "packing seeds each iteration runs on; their mean is matched")(
-      "seed", po::value(&o.seed)->default_value(1), "first packing seed")(
-      "jobs,j", po::value(&o.jobs)->default_value(2), "virtual tests at once (compression and tension)")(
-      "tol-E", po::value(&o.tol_E)->default_value(0.03), "relative tolerance on E")(
-      "tol-nu", po::value(&o.tol_nu)->default_value(0.02), "absolute tolerance on nu")(
-      "tol-sigma", po::value(&o.tol_sigma)->default_value(0.05), "relative tolerance on sigma_c and sigma_t")(
-      "compression", po::value(&o.compression_protocol), "compression protocol (default tests_lab/uniaxial_compression_<dim>d.lua)")(
-      "tension", po::value(&o.tension_protocol), "tension protocol (default tests_lab/uniaxial_tension_<dim>d.lua)")(
-      "relations", po::value(&o.relation_table)->default_value("auto"),
-      "first guess: 'auto' (the shipped materials/relations_<dim>d.csv, if any), a sweep's results.csv, "
-      "or 'none' (the material's own parameters)")(
-      "quiet,q", po::bool_switch(&o.quiet), "no iteration lines");
-  po::options_description hidden;
-  hidden.add_options()("material", po::value(&material));
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::positional_options_description pos;
-  pos.add("material", 1);
-  po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(argc, argv).options(all).positional(pos).run(), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    input_error(e.what(), " (see demlab calibrate --help)");
-  }
-  if (vm.count("help")) {
-    std::cout << opts << "\n";
-    return 0;
-  }
-  for (const std::string& s : sets) {
-    const auto eq = s.find('=');
-    if (eq == std::string::npos || eq == 0) input_error("--set '", s, "': expected name=value");
-    o.set[s.substr(0, eq)] = s.substr(eq + 1);
-  }
-  for (auto [name, v] : {std::pair{"--tol-E", o.tol_E}, {"--tol-nu", o.tol_nu}, {"--tol-sigma", o.tol_sigma}})
-    if (!(v > 0 && v < 1)) input_error(name, " = ", v, ", expected in (0, 1)");
-  if (o.relation_table == "none") o.relation_table.clear();
-  const MaterialFile m = load_material(material);
-  const CalibrationResult res = calibrate(m, o);
-  write_calibration_report(res, m, o);
+void print_summary(const CalibrationResult& res) {
   std::cerr << "\n";
   for (const TargetResult& r : res.targets)
     std::cerr << "  " << r.key << ": target " << r.target << ", achieved " << r.mean << " ± " << r.sd
@@ -88,11 +44,64 @@ int calibrate_main(int argc, char** argv, const std::string& default_material_na
   std::cerr << "calibration: " << res.virtual_tests << " virtual tests in " << res.seconds << " s\n";
   std::cerr << "calibrated material: " << res.material_path << "\n";
   std::cout << (fs::path(res.report_dir) / "index.md").string() << "\n";
-  bool all_within = true;
-  for (const TargetResult& r : res.targets) all_within = all_within && r.within;
-  return all_within ? 0 : missed_exit;
 }
 
-int cmd_calibrate(int argc, char** argv) { return calibrate_main(argc, argv, "", 4); }
+std::string missed_targets(const CalibrationResult& res) {
+  std::string missed;
+  for (const TargetResult& r : res.targets)
+    if (!r.within) missed += (missed.empty() ? "" : ", ") + r.key;
+  return missed;
+}
+
+}  // namespace
+
+int calibrate_main(int argc, char** argv, const CalibrateCommand& command) {
+  std::string material = command.default_material;
+  CalibrationOptions o;
+  CommandLine cl(command.name, command.usage);
+  cl.add()("dim", po::value(&o.dim)->default_value(2), "2 or 3")(
+      "out,o", po::value(&o.out_dir), "report folder (default: <material>_calibration_<dim>d)");
+  cl.sets(&o.set, "protocol parameter name=value for every virtual test (repeatable)");
+  cl.add()("max-tests", po::value(&o.max_tests)->default_value(36), "virtual-test budget (2 per seed per iteration)")(
+      "seeds", po::value(&o.seeds)->default_value(3), "packing seeds each iteration runs on; their mean is matched");
+  cl.seed(&o.seed, "first packing seed");
+  cl.jobs(&o.jobs, "virtual tests at once (compression and tension)");
+  cl.add()("tol-E", po::value(&o.tol_E)->default_value(0.03), "relative tolerance on E")(
+      "tol-nu", po::value(&o.tol_nu)->default_value(0.02), "absolute tolerance on nu")(
+      "tol-sigma", po::value(&o.tol_sigma)->default_value(0.05), "relative tolerance on sigma_c and sigma_t")(
+      "compression", po::value(&o.compression_protocol), "compression protocol (default tests_lab/uniaxial_compression_<dim>d.lua)")(
+      "tension", po::value(&o.tension_protocol), "tension protocol (default tests_lab/uniaxial_tension_<dim>d.lua)")(
+      "relations", po::value(&o.relation_table)->default_value("auto"),
+      "first guess: 'auto' (the shipped materials/relations_<dim>d.csv, if any), a sweep's results.csv, "
+      "or 'none' (the material's own parameters)")(
+      "quiet,q", po::bool_switch(&o.quiet), "no iteration lines");
+  cl.positional("material", &material);
+  if (!cl.parse(argc, argv)) return kExitOk;
+  for (auto [name, v] : {std::pair{"--tol-E", o.tol_E}, {"--tol-nu", o.tol_nu}, {"--tol-sigma", o.tol_sigma}})
+    if (!(v > 0 && v < 1)) input_error(name, " = ", v, ", expected in (0, 1)");
+  if (o.relation_table == "none") o.relation_table.clear();
+  const MaterialFile m = load_material(material);
+  check_before_work(m, o);
+  const CalibrationResult res = calibrate(m, o);
+  write_calibration_report(res, m, o);
+  print_summary(res);
+  const std::string missed = missed_targets(res);
+  if (!missed.empty() && command.missed_is_failure)
+    throw TargetMissed("missed target(s) " + missed + "; " + (fs::path(res.report_dir) / "index.md").string() +
+                       " says by how much");
+  return kExitOk;
+}
+
+int cmd_calibrate(int argc, char** argv) {
+  return calibrate_main(
+      argc, argv,
+      {"calibrate",
+       "demlab calibrate [MATERIAL] [options]\n\n"
+       "Finds micro parameters whose virtual compression and tension tests reproduce the material's\n"
+       "macro targets (E, nu, sigma_c, sigma_t), writes them as a new material file and a report.\n"
+       "MATERIAL is a material file, a name from materials/, or 'default' (the embedded default).\n"
+       "Exits 4 when a target is missed (demlab --help: exit status).",
+       "", true});
+}
 
 }  // namespace demlab::cli

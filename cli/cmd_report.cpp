@@ -5,11 +5,12 @@
 // stderr and in the report, and skipped; the report fails only when no
 // usable run is left (or gnuplot is missing, or the folder cannot be written).
 #include <algorithm>
-#include <boost/program_options.hpp>
 #include <filesystem>
 #include <iostream>
 
+#include "cli/command_line.hpp"
 #include "cli/commands.hpp"
+#include "cli/exit_codes.hpp"
 #include "engine/core/error.hpp"
 #include "reports/gnuplot.hpp"
 #include "reports/report.hpp"
@@ -56,12 +57,12 @@ int cmd_report(int argc, char** argv) {
   std::vector<std::string> inputs, against;
   std::string kind, out, label_a, label_b, window = "auto";
   ReportOptions options;
-  po::options_description desc(
-      "demlab report RUN.h5 [RUN.h5 ...] [--kind NAME] --out DIR\n"
-      "  (a folder as input stands for its *.h5 files)\n\noptions");
-  desc.add_options()("help,h", "this help")
-      ("kind", po::value(&kind), "report kind (see below); default: run for one input (cutting for a "
-                                 "cutting run), relations for several, compare when --against is given")
+  CommandLine cl("report",
+                 "demlab report RUN.h5 [RUN.h5 ...] [--kind NAME] --out DIR\n\n"
+                 "Extracts macro properties from run files and draws a report (a folder as input stands\n"
+                 "for its *.h5 files).");
+  cl.add()("kind", po::value(&kind), "report kind (see below); default: run for one input (cutting for a "
+                                     "cutting run), relations for several, compare when --against is given")
       ("out,o", po::value(&out), "output folder (created; index.md, summary.json and the figures go there)")
       ("against", po::value(&against)->multitoken(), "the second set of run files, for --kind compare")
       ("label", po::value(&label_a), "name of the (first) set in the report")
@@ -73,33 +74,16 @@ int cmd_report(int argc, char** argv) {
        "least R² of the stress-strain fit for a linear part to count as linear")
       ("width", po::value(&options.width)->default_value(900), "figure width [px]")
       ("height", po::value(&options.height)->default_value(600), "figure height [px]");
-  po::options_description hidden;
-  hidden.add_options()("input", po::value(&inputs)->multitoken(), "run files (positional)");
-  po::options_description all;
-  all.add(desc).add(hidden);
-  po::positional_options_description pos;
-  pos.add("input", -1);
-  po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(argc, argv).options(all).positional(pos).run(), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    input_error(e.what());
-  }
+  cl.positional("input", &inputs, -1);
   auto kinds = [](std::ostream& os) {
-    os << "\nreport kinds:\n";
+    os << "report kinds:\n";
     for (const ReportInfo& r : report_kinds()) os << "  " << r.name << std::string(11 - std::string(r.name).size(), ' ') << r.help << "\n";
   };
-  if (vm.count("help")) {
-    std::cout << desc;
+  if (!cl.parse(argc, argv)) {
     kinds(std::cout);
-    return 0;
+    return kExitOk;
   }
-  if (inputs.empty()) {
-    std::cerr << "demlab report: no run file given\n\n" << desc;
-    kinds(std::cerr);
-    return 2;
-  }
+  if (inputs.empty()) input_error("no run file given (see demlab report --help)");
   if (out.empty()) input_error("--out DIR is required: the folder the report is written to");
   if (options.width < 100 || options.height < 100)
     input_error("--width/--height ", options.width, "x", options.height, ": expected at least 100x100 px");
@@ -127,7 +111,7 @@ int cmd_report(int argc, char** argv) {
   std::cout << "demlab report: " << kind << " report of " << res.runs_used << " run(s)"
             << (res.skipped.empty() ? "" : ", " + std::to_string(res.skipped.size()) + " input(s) skipped") << ", "
             << res.figures.size() << " figure(s): " << res.index << "\n";
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace demlab::cli

@@ -1,13 +1,14 @@
 // demlab sweep STUDY.lua [--out DIR] [--jobs N]: a stochastic study over the
 // micro groups (monograph §4.7). Under `mpirun -n N` (when built with
 // DEMLAB_MPI) each rank takes every N-th sample and rank 0 gathers the rows.
-#include <boost/program_options.hpp>
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <thread>
 
+#include "cli/command_line.hpp"
 #include "cli/commands.hpp"
+#include "cli/exit_codes.hpp"
 #include "engine/core/error.hpp"
 #include "study/study_file.hpp"
 #include "reports/report.hpp"
@@ -82,37 +83,24 @@ int relations_report(const Study& study, const SweepOptions& o, const SweepTable
 int sweep(int argc, char** argv, int rank, int ranks) {
   std::string study_path;
   SweepOptions o;
-  po::options_description opts(
-      "demlab sweep STUDY.lua [options]\n\n"
-      "Runs every protocol of a study on each sample of its plan (random, stratified or Latin hypercube\n"
-      "over the micro groups), keeps each sample's run files, and gathers one results table\n"
-      "(results.csv, results.h5). A killed sweep resumes: complete run files are not run again.\n"
-      "Under mpirun (when built with MPI) ranks share the samples and rank 0 writes the table.\nOptions");
-  opts.add_options()("help,h", "show this help")(
-      "out,o", po::value(&o.out_dir), "output folder (default: <study name>_sweep)")(
-      "jobs,j", po::value(&o.jobs)->default_value(1), "virtual tests run at once on this machine (per rank)")(
-      "dim", po::value(&o.dim)->default_value(0), "2 or 3 (default: the study's set.dim, else 2)")(
+  CommandLine cl("sweep",
+                 "demlab sweep STUDY.lua [options]\n\n"
+                 "Runs every protocol of a study on each sample of its plan (random, stratified or Latin hypercube\n"
+                 "over the micro groups), keeps each sample's run files, and gathers one results table\n"
+                 "(results.csv, results.h5). A killed sweep resumes: complete run files are not run again.\n"
+                 "Under mpirun (when built with MPI) ranks share the samples and rank 0 writes the table.");
+  cl.add()("out,o", po::value(&o.out_dir), "output folder (default: <study name>_sweep)");
+  cl.jobs(&o.jobs, "virtual tests run at once on this machine (per rank)");
+  cl.add()("dim", po::value(&o.dim)->default_value(0), "2 or 3 (default: the study's set.dim, else 2)")(
       "quiet,q", po::bool_switch(&o.quiet), "no progress lines")(
       "no-report", po::bool_switch(&o.no_report), "write the results table only, no relations report");
-  po::options_description hidden;
-  hidden.add_options()("study", po::value(&study_path));
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::positional_options_description pos;
-  pos.add("study", 1);
-  po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(argc, argv).options(all).positional(pos).run(), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    input_error(e.what(), " (see demlab sweep --help)");
-  }
-  if (vm.count("help")) {
-    if (rank == 0) std::cout << opts << "\n";
-    return 0;
-  }
+  cl.positional("study", &study_path);
+  // --help on rank 0 only: every rank parses, one prints
+  if (rank != 0) std::cout.setstate(std::ios::failbit);
+  const bool go = cl.parse(argc, argv);
+  std::cout.clear();
+  if (!go) return kExitOk;
   if (study_path.empty()) input_error("no study file given (usage: demlab sweep STUDY.lua [--out DIR] [--jobs N])");
-  if (o.jobs < 1 || o.jobs > 256) input_error("--jobs = ", o.jobs, ", expected 1 to 256");
   o.rank = rank;
   o.ranks = ranks;
   o.quiet = o.quiet || rank != 0;

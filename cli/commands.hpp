@@ -1,8 +1,8 @@
 #pragma once
 // The demlab sub-commands. Each lives in its own cli/cmd_*.cpp and takes the
 // arguments after the sub-command name (argv[0] is the sub-command). It
-// returns the process exit code; InputError and SimulationError thrown out of
-// it are reported by main with a non-zero exit.
+// returns kExitOk and reports every failure by throwing (cli/exit_codes.hpp):
+// main maps the error to the documented exit status.
 #include <string>
 
 namespace demlab::cli {
@@ -14,9 +14,15 @@ int cmd_demo(int argc, char** argv);
 int cmd_sweep(int argc, char** argv);
 int cmd_calibrate(int argc, char** argv);
 int cmd_regress(int argc, char** argv);
-// calibrate with a default material name, shared by demo.
-// missed_exit: the exit status when a target is missed (calibrate: 4; the
-// demo: 0, its job being the report, which says what was missed).
-int calibrate_main(int argc, char** argv, const std::string& default_material_name, int missed_exit);
+// calibrate and demo: one command with two faces.
+struct CalibrateCommand {
+  const char* name;              // for messages and --help
+  std::string usage;             // the first lines of --help
+  std::string default_material;  // when no MATERIAL is given
+  // A missed target is exit 4 (TargetMissed) for calibrate; the demo's job is
+  // the report, which says what was missed, so it exits 0.
+  bool missed_is_failure;
+};
+int calibrate_main(int argc, char** argv, const CalibrateCommand& command);
 
 }  // namespace demlab::cli

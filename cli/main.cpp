@@ -1,10 +1,12 @@
 // The demlab command: dispatches to the sub-commands in cli/cmd_*.cpp and
-// turns every error into a message on stderr and a non-zero exit.
+// turns every error they throw into a message on stderr and the exit status
+// of cli/exit_codes.hpp, here and nowhere else.
 #include <cstring>
 #include <iostream>
 #include <string>
 
 #include "cli/commands.hpp"
+#include "cli/exit_codes.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/version.hpp"
 #include "engine/io/run_file.hpp"
@@ -27,10 +29,65 @@ const Command kCommands[] = {
     {"bench", &demlab::cli::cmd_bench, "engine throughput benchmarks, one JSON line per case"},
 };
 
+// Text broken at spaces into lines of at most `width` characters, the
+// continuation lines indented by `indent` (the first line's indent is the caller's).
+void print_wrapped(std::ostream& os, const std::string& text, size_t indent, size_t width) {
+  size_t col = indent, start = 0;
+  while (start < text.size()) {
+    size_t end = text.find(' ', start);
+    if (end == std::string::npos) end = text.size();
+    const size_t len = end - start;
+    if (col > indent && col + 1 + len > width) {
+      os << "\n" << std::string(indent, ' ');
+      col = indent;
+    } else if (col > indent) {
+      os << ' ';
+      ++col;
+    }
+    os << text.substr(start, len);
+    col += len;
+    start = end + 1;
+  }
+  os << "\n";
+}
+
 void usage(std::ostream& os) {
   os << "demlab " << demlab::kVersion << " (" << demlab::kGitRevision << ") — a virtual DEM laboratory\n\n"
-     << "usage: demlab <command> [options]   (demlab <command> --help for its options)\n\ncommands:\n";
+     << "usage: demlab <command> [options]   (demlab <command> --help for its options)\n"
+     << "       demlab --version\n\ncommands:\n";
   for (const Command& c : kCommands) os << "  " << c.name << std::string(10 - std::strlen(c.name), ' ') << c.help << "\n";
+  os << "\nexit status (every command; docs/exit-codes.md):\n";
+  for (const auto& row : demlab::cli::kExitCodeTable) {
+    os << "  " << row.code << std::string(8 - std::strlen(row.code), ' ');
+    print_wrapped(os, row.meaning, 10, 100);
+  }
+}
+
+// The one place a command's error becomes a message and an exit status.
+int run_command(const Command& c, int argc, char** argv) {
+  using namespace demlab::cli;
+  const std::string name = c.name;
+  try {
+    return c.run(argc, argv);
+  } catch (const demlab::InputError& e) {
+    std::cerr << "demlab " << name << ": error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const Interrupted& e) {
+    std::cerr << "demlab " << name << ": " << e.what() << "\n";
+    return kExitSignalBase + e.signal();
+  } catch (const TargetMissed& e) {
+    std::cerr << "demlab " << name << ": " << e.what() << "\n";
+    return kExitTargetMissed;
+  } catch (const RunFailed& e) {
+    std::cerr << "demlab " << name << ": " << e.what() << "\n";
+    return kExitRunFailed;
+  } catch (const demlab::SimulationError& e) {
+    std::cerr << "demlab " << name << ": simulation failed: " << e.what() << "\n";
+    return kExitRunFailed;
+  } catch (const std::exception& e) {
+    std::cerr << "demlab " << name << ": error: " << e.what() << "\n";
+    return kExitRunFailed;
+  }
 }
 
 }  // namespace
@@ -39,7 +96,7 @@ int main(int argc, char** argv) {
   demlab::skip_hdf5_exit_cleanup();  // before any HDF5 use
   if (argc < 2) {
     usage(std::cerr);
-    return 2;
+    return demlab::cli::kExitBadInput;
   }
   const std::string name = argv[1];
   if (name == "--help" || name == "-h" || name == "help") {
@@ -50,22 +107,9 @@ int main(int argc, char** argv) {
     std::cout << "demlab " << demlab::kVersion << " (" << demlab::kGitRevision << ")\n";
     return 0;
   }
-  for (const Command& c : kCommands) {
-    if (name != c.name) continue;
-    try {
-      return c.run(argc - 1, argv + 1);
-    } catch (const demlab::InputError& e) {
-      std::cerr << "demlab " << name << ": error: " << e.what() << "\n";
-      return 2;
-    } catch (const demlab::SimulationError& e) {
-      std::cerr << "demlab " << name << ": simulation failed: " << e.what() << "\n";
-      return 3;
-    } catch (const std::exception& e) {
-      std::cerr << "demlab " << name << ": error: " << e.what() << "\n";
-      return 1;
-    }
-  }
+  for (const Command& c : kCommands)
+    if (name == c.name) return run_command(c, argc - 1, argv + 1);
   std::cerr << "demlab: unknown command '" << name << "'\n\n";
   usage(std::cerr);
-  return 2;
+  return demlab::cli::kExitBadInput;
 }

@@ -22,6 +22,18 @@ function(demlab_expect name label fail regex cmd)
   set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 300)
 endfunction()
 
+# demlab_expect_exit(name label CODE REGEX CMD [ABSENT]): the exact exit status
+# of cli/exit_codes.hpp, and a file that must not be written.
+function(demlab_expect_exit name label code regex cmd)
+  set(extra "")
+  if(ARGC GREATER 5)
+    list(APPEND extra "-DABSENT=${ARGV5}")
+  endif()
+  add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${cmd}" -DCODE=${code} "-DREGEX=${regex}" ${extra} -P ${EXPECT}
+           WORKING_DIRECTORY ${OUT})
+  set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 300)
+endfunction()
+
 set(CHECK "${BIN}|run|${HERE}/check_run.lua|--out|${OUT}/check")
 
 # Each tests_lab protocol end to end; the run file is then checked.
@@ -68,14 +80,46 @@ demlab_expect(run_diverging_caught_by_protocol lua 1
 # The same protocol at the intended stiffness runs to its end (the test above fails for the typo, not the protocol).
 demlab_expect(run_diverging_nominal lua 0 "finished 2000 steps"
   "${BIN}|run|${HERE}/diverging.lua|--set|steps=2000|--out|${OUT}/diverging_nominal.h5")
-demlab_expect(run_unknown_material_field lua 1 "bad_field.json': unknown field 'densty'"
-  "${BIN}|run|${LAB}/uniaxial_compression_2d.lua|--material|${HERE}/bad_field.json|--out|${OUT}/bad_field.h5")
-demlab_expect(run_missing_material lua 1 "material file '.*no_such_material.json': not found"
-  "${BIN}|run|${LAB}/uniaxial_compression_2d.lua|--material|${OUT}/no_such_material.json|--out|${OUT}/missing.h5")
-demlab_expect(run_missing_protocol lua 1 "protocol file '.*no_such_protocol.lua' not found"
+# Bad input found before any work: exit 2 and no run file (a bad material
+# file used to exit 1 with an incomplete run file, an unknown --set name too).
+demlab_expect_exit(run_unknown_material_field lua 2 "bad_field.json': unknown field 'densty'"
+  "${BIN}|run|${LAB}/uniaxial_compression_2d.lua|--material|${HERE}/bad_field.json|--out|${OUT}/bad_field.h5"
+  "${OUT}/bad_field.h5")
+demlab_expect_exit(run_missing_material lua 2 "material file '.*no_such_material.json': not found"
+  "${BIN}|run|${LAB}/uniaxial_compression_2d.lua|--material|${OUT}/no_such_material.json|--out|${OUT}/missing.h5"
+  "${OUT}/missing.h5")
+demlab_expect_exit(run_missing_protocol lua 2 "protocol file '.*no_such_protocol.lua' not found"
   "${BIN}|run|${OUT}/no_such_protocol.lua")
-demlab_expect(run_unknown_set lua 1 "--set kapa=1: the protocol has no parameter 'kapa'"
-  "${BIN}|run|${LAB}/uniaxial_compression_2d.lua|--set|kapa=1|--out|${OUT}/unknown_set.h5")
+demlab_expect_exit(run_unknown_set lua 2 "--set kapa=1: the protocol has no parameter 'kapa' \\(its parameters: .*kappa"
+  "${BIN}|run|${LAB}/uniaxial_compression_2d.lua|--set|kapa=1|--out|${OUT}/unknown_set.h5" "${OUT}/unknown_set.h5")
+demlab_expect_exit(run_malformed_set lua 2 "--set 'kappa': expected name=value"
+  "${BIN}|run|${LAB}/uniaxial_compression_2d.lua|--set|kappa|--out|${OUT}/malformed_set.h5" "${OUT}/malformed_set.h5")
+# An output folder that does not exist is refused at once, not after the whole simulation.
+demlab_expect_exit(run_out_folder_missing lua 2 "--out .*no_such_dir/x.h5: the folder '.*no_such_dir' does not exist"
+  "${BIN}|run|${LAB}/uniaxial_compression_2d.lua|--set|n=100|--out|${OUT}/no_such_dir/x.h5")
+demlab_expect_exit(run_checkpoint_folder_missing lua 2 "--checkpoint .*no_such_dir/x.ckpt: the folder '.*no_such_dir' does not exist"
+  "${BIN}|run|${LAB}/uniaxial_compression_2d.lua|--set|n=100|--checkpoint|${OUT}/no_such_dir/x.ckpt|--out|${OUT}/ckpt_dir.h5"
+  "${OUT}/ckpt_dir.h5")
+# Seed and thread ranges: --seed -1 used to wrap to 1.8e19, --threads 999 was accepted.
+demlab_expect_exit(run_seed_negative lua 2 "--seed -1: expected 0 to 9007199254740992"
+  "${BIN}|run|${LAB}/uniaxial_compression_2d.lua|--set|n=100|--seed|-1|--out|${OUT}/seed_negative.h5"
+  "${OUT}/seed_negative.h5")
+demlab_expect_exit(run_seed_too_large lua 2 "--seed 9007199254740993: expected 0 to 9007199254740992"
+  "${BIN}|run|${LAB}/uniaxial_compression_2d.lua|--set|n=100|--seed|9007199254740993|--out|${OUT}/seed_large.h5"
+  "${OUT}/seed_large.h5")
+demlab_expect_exit(run_threads_too_many lua 2 "--threads 999: expected 0 to 256"
+  "${BIN}|run|${LAB}/uniaxial_compression_2d.lua|--set|n=100|--threads|999|--out|${OUT}/threads_999.h5"
+  "${OUT}/threads_999.h5")
+demlab_expect_exit(bench_threads_zero lua 2 "--threads 0: expected 1 to 256" "${BIN}|bench|--threads|0")
+demlab_expect_exit(sweep_jobs_zero lua 2 "--jobs 0: expected 1 to 256" "${BIN}|sweep|nothing.lua|--jobs|0")
+# calibrate checks --set against both protocols before its first virtual test
+# (it used to run 6 failing tests, print a row of zeros and exit 3).
+demlab_expect_exit(calibrate_unknown_set lua 2 "--set bogus=1: the protocol has no parameter 'bogus'"
+  "${BIN}|calibrate|default|--set|bogus=1|--out|${OUT}/calibrate_bogus" "${OUT}/calibrate_bogus")
+# One table of exit codes, printed by demlab --help.
+demlab_expect(help_exit_codes lua 0 "demlab --version.*exit status.*  0 +success.*  1 +the work began and failed.*  2 +bad input.*  4 +demlab calibrate.*  128\\+N +stopped by signal"
+  "${BIN}|--help")
+demlab_expect(demo_help_is_its_own lua 0 "demlab demo \\[options\\]" "${BIN}|demo|--help")
 
 # The report stage on the real 2D compression and tension runs written above
 # (tests/reports/real_run_test.cpp reads them from DEMLAB_REPORT_RUNS).

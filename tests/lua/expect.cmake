@@ -1,13 +1,19 @@
 # Runs one command and checks its exit status and output:
 #   cmake -DCMD="prog|arg|arg" -DFAIL=1 -DREGEX="..." [-DEXISTS=file] [-DTHEN="prog|arg"] -P expect.cmake
-# FAIL=1: the command must exit non-zero; FAIL=0: it must exit 0. REGEX must
-# match stdout+stderr. EXISTS: a file that must exist afterwards. THEN: a
-# second command that must exit 0 (e.g. a check of the run file written).
+# FAIL=1: the command must exit non-zero; FAIL=0: it must exit 0. CODE: the
+# exact exit status instead (cli/exit_codes.hpp). REGEX must match
+# stdout+stderr. EXISTS: a file that must exist afterwards; ABSENT: one that
+# must not (input refused before any work writes nothing). THEN: a second
+# command that must exit 0 (e.g. a check of the run file written).
 string(REPLACE "|" ";" cmd "${CMD}")
 execute_process(COMMAND ${cmd} RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
 set(all "${out}${err}")
 message("${all}")
-if(FAIL AND code EQUAL 0)
+if(DEFINED CODE)
+  if(NOT code STREQUAL "${CODE}")
+    message(FATAL_ERROR "expected exit ${CODE}, got ${code}")
+  endif()
+elseif(FAIL AND code EQUAL 0)
   message(FATAL_ERROR "expected a non-zero exit, got 0")
 elseif(NOT FAIL AND NOT code EQUAL 0)
   message(FATAL_ERROR "expected exit 0, got ${code}")
@@ -17,6 +23,9 @@ if(DEFINED REGEX AND NOT all MATCHES "${REGEX}")
 endif()
 if(DEFINED EXISTS AND NOT EXISTS "${EXISTS}")
   message(FATAL_ERROR "expected file not written: ${EXISTS}")
+endif()
+if(DEFINED ABSENT AND EXISTS "${ABSENT}")
+  message(FATAL_ERROR "a file was written although the input was refused: ${ABSENT}")
 endif()
 if(DEFINED THEN)
   string(REPLACE "|" ";" then "${THEN}")
