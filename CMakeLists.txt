@@ -93,10 +93,15 @@ add_library(demlab_study STATIC ${STUDY_SOURCES})
 target_link_libraries(demlab_study PUBLIC demlab_reports demlab_engine PkgConfig::LUA)
 target_compile_definitions(demlab_study PRIVATE DEMLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-# --- the demlab command ---
+# --- benchmarks: the throughput cases of `demlab bench` and the demlab side of bench/vs ---
+file(GLOB_RECURSE BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+add_library(demlab_bench STATIC ${BENCH_SOURCES})
+target_link_libraries(demlab_bench PUBLIC demlab_engine)
+
+# --- the demlab command: option parsing and the run session (cli/) ---
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(demlab ${CLI_SOURCES})
-target_link_libraries(demlab PRIVATE demlab_lua demlab_reports demlab_engine demlab_study Boost::program_options)
+target_link_libraries(demlab PRIVATE demlab_lua demlab_reports demlab_engine demlab_study demlab_bench Boost::program_options)
 if(DEMLAB_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)
   target_link_libraries(demlab PRIVATE MPI::MPI_CXX)

@@ -7,8 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "cli/bench_cases.hpp"
-#include "cli/bench_vs.hpp"
+#include "bench/cases.hpp"
 #include "cli/command_line.hpp"
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
@@ -46,7 +45,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int cmd_bench(int argc, char** argv) {
-  if (argc > 1 && std::string(argv[1]) == "--vs") return bench::cmd_bench_vs(argc - 1, argv + 1);  // bench/vs/
+  if (argc > 1 && std::string(argv[1]) == "--vs") return cmd_bench_vs(argc - 1, argv + 1);  // bench/vs/
   namespace po = boost::program_options;
   std::string case_name = "all";
   bench::CaseOptions opt;

@@ -10,6 +10,7 @@ namespace demlab::cli {
 int cmd_run(int argc, char** argv);
 int cmd_report(int argc, char** argv);
 int cmd_bench(int argc, char** argv);
+int cmd_bench_vs(int argc, char** argv);  // demlab bench --vs (bench/vs/)
 int cmd_demo(int argc, char** argv);
 int cmd_sweep(int argc, char** argv);
 int cmd_calibrate(int argc, char** argv);

@@ -1,4 +1,4 @@
-"""The demlab bench --vs specimen file (cli/bench_vs.cpp writes it), read by
+"""The demlab bench --vs specimen file (bench/vs/specimen_file.cpp writes it), read by
 run.py and, inside YADE's interpreter, by yade_bench.py: one reader for both.
 `fail(message)` reports an error and does not return."""
 

@@ -1,4 +1,4 @@
-#include "cli/bench_cases.hpp"
+#include "bench/cases.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -8,6 +8,8 @@
 #include <numeric>
 #include <sstream>
 
+#include "bench/shuffle.hpp"
+#include "bench/timing.hpp"
 #include "engine/core/error.hpp"
 #include "engine/sim/simulation.hpp"
 #include "engine/specimen/generate.hpp"
@@ -15,13 +17,9 @@
 namespace demlab::bench {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
 // Particles re-ordered by cell at the first Verlet rebuild and every 20th
 // after, as a protocol should ask for (Simulation::set_sort_interval).
 constexpr int kSortInterval = 20;
-
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Resident set size of this process [bytes].
 double rss_bytes() {
@@ -29,15 +27,6 @@ double rss_bytes() {
   long pages_total = 0, pages_resident = 0;
   in >> pages_total >> pages_resident;
   return static_cast<double>(pages_resident) * 4096.0;
-}
-
-template <class V>
-void shuffle(std::vector<V>& x, std::vector<double>& r, Rng& rng) {
-  for (size_t k = x.size(); k > 1; --k) {
-    const size_t j = static_cast<size_t>(rng.uniform() * static_cast<double>(k));
-    std::swap(x[k - 1], x[std::min(j, k - 1)]);
-    std::swap(r[k - 1], r[std::min(j, k - 1)]);
-  }
 }
 
 // The first n sites of a close-packed lattice (FCC in 3D, hexagonal in 2D)

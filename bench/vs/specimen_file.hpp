@@ -1,6 +1,6 @@
 #pragma once
-// demlab bench --vs: the demlab side of the side-by-side benchmark against
-// LIGGGHTS and YADE (issue 7, bench/vs/). The comparison is only fair if every
+// The specimen file of the side-by-side benchmark against LIGGGHTS and YADE
+// (issue 7, bench/vs/; `demlab bench --vs`, cli/cmd_bench_vs.cpp). The comparison is only fair if every
 // code starts from the same particles with the same parameters, so demlab
 // prepares each problem once and writes one plain-text specimen file
 // (parameters, positions and radii, and for the bonded block the bond list);
@@ -44,7 +44,5 @@ struct VsSpecimen {
 
 void write_vs_specimen(const std::string& path, const VsSpecimen& s);
 VsSpecimen read_vs_specimen(const std::string& path);    // InputError with the path and line on bad input
-
-int cmd_bench_vs(int argc, char** argv);
 
 }  // namespace demlab::bench

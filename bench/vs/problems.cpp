@@ -1,177 +1,44 @@
-#include "cli/bench_vs.hpp"
+#include "bench/vs/problems.hpp"
 
 #include <algorithm>
-#include <boost/program_options.hpp>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <iostream>
-#include <nlohmann/json.hpp>
-#include <sstream>
 
-#include "engine/core/error.hpp"
-#include "engine/core/thread_pool.hpp"
+#include "bench/shuffle.hpp"
+#include "bench/timing.hpp"
 #include "engine/sim/measure.hpp"
 #include "engine/sim/simulation.hpp"
 #include "engine/specimen/generate.hpp"
 
 namespace demlab::bench {
 
-// ---------------------------------------------------------------- the file
-
-double VsSpecimen::param(const std::string& name) const {
-  for (const auto& [k, v] : params)
-    if (k == name) return v;
-  input_error(source, ": missing 'param ", name, "' (problem '", problem, "')");
-}
-
-void VsSpecimen::set_param(const std::string& name, double v) {
-  for (auto& [k, old] : params)
-    if (k == name) {
-      old = v;
-      return;
-    }
-  params.emplace_back(name, v);
-}
-
-void VsSpecimen::set_info(const std::string& name, double v) {
-  for (auto& [k, old] : info)
-    if (k == name) {
-      old = v;
-      return;
-    }
-  info.emplace_back(name, v);
-}
-
-void write_vs_specimen(const std::string& path, const VsSpecimen& s) {
-  FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) input_error("bench --vs: cannot write the specimen file '", path, "'");
-  std::fprintf(f, "# demlab bench --vs specimen: every code starts from these particles with these parameters (SI units)\n");
-  std::fprintf(f, "format demlab-vs-1\nproblem %s\n", s.problem.c_str());
-  for (const auto& [k, v] : s.params) std::fprintf(f, "param %s %.17g\n", k.c_str(), v);
-  for (const auto& [k, v] : s.info) std::fprintf(f, "info %s %.17g\n", k.c_str(), v);
-  std::fprintf(f, "particles %zu\n", s.x.size());
-  for (size_t i = 0; i < s.x.size(); ++i)
-    std::fprintf(f, "%.17g %.17g %.17g %.17g\n", s.x[i].x(), s.x[i].y(), s.x[i].z(), s.r[i]);
-  std::fprintf(f, "bonds %zu\n", s.bonds.size());
-  for (const auto& [i, j] : s.bonds) std::fprintf(f, "%d %d\n", i, j);
-  const bool ok = std::fflush(f) == 0 && !std::ferror(f);
-  std::fclose(f);
-  if (!ok) input_error("bench --vs: writing '", path, "' failed (disk full?)");
-}
-
-VsSpecimen read_vs_specimen(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) input_error("bench --vs: cannot read the specimen file '", path, "'");
-  VsSpecimen s;
-  s.source = path;
-  std::string line;
-  int line_no = 0;
-  auto fail = [&](const std::string& what) {
-    input_error(path, ":", line_no, ": ", what, " (got '", line, "')");
-  };
-  auto next = [&]() -> bool {
-    while (std::getline(in, line)) {
-      ++line_no;
-      if (!line.empty() && line[0] != '#') return true;
-    }
-    return false;
-  };
-  if (!next() || line != "format demlab-vs-1") fail("expected 'format demlab-vs-1' first");
-  bool have_particles = false, have_bonds = false;
-  while (next()) {
-    std::istringstream ls(line);
-    std::string key;
-    ls >> key;
-    if (key == "problem") {
-      if (!(ls >> s.problem) || (s.problem != "packing" && s.problem != "block"))
-        fail("expected 'problem packing' or 'problem block'");
-    } else if (key == "param" || key == "info") {
-      std::string name;
-      double v;
-      if (!(ls >> name >> v) || !std::isfinite(v)) fail("expected '" + key + " <name> <finite number>'");
-      (key == "param" ? s.params : s.info).emplace_back(name, v);
-    } else if (key == "particles") {
-      long n = -1;
-      if (!(ls >> n) || n < 1) fail("expected 'particles <N >= 1>'");
-      s.x.reserve(n);
-      s.r.reserve(n);
-      for (long i = 0; i < n; ++i) {
-        if (!next()) input_error(path, ": ends after ", i, " of ", n, " particle lines");
-        std::istringstream ps(line);
-        double x, y, z, r;
-        if (!(ps >> x >> y >> z >> r) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) ||
-            !(r > 0.0) || !std::isfinite(r))
-          fail("expected 'x y z r' with finite numbers and r > 0");
-        s.x.emplace_back(x, y, z);
-        s.r.push_back(r);
-      }
-      have_particles = true;
-    } else if (key == "bonds") {
-      if (!have_particles) fail("'bonds' before 'particles'");
-      long m = -1;
-      if (!(ls >> m) || m < 0) fail("expected 'bonds <M >= 0>'");
-      const long n = static_cast<long>(s.x.size());
-      for (long k = 0; k < m; ++k) {
-        if (!next()) input_error(path, ": ends after ", k, " of ", m, " bond lines");
-        std::istringstream bs(line);
-        long i, j;
-        if (!(bs >> i >> j) || i < 0 || j <= i || j >= n)
-          fail("expected 'i j' with 0 <= i < j < " + std::to_string(n));
-        s.bonds.emplace_back(static_cast<int>(i), static_cast<int>(j));
-      }
-      have_bonds = true;
-    } else {
-      fail("unknown line (expected problem, param, info, particles or bonds)");
-    }
-  }
-  if (s.problem.empty()) input_error(path, ": no 'problem' line");
-  if (!have_particles) input_error(path, ": no 'particles' section");
-  if (!have_bonds) input_error(path, ": no 'bonds' section (write 'bonds 0' for none)");
-  return s;
-}
-
-// ---------------------------------------------------------------- the problems
-
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using Vec = Eigen::Vector3d;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-void shuffle(std::vector<Vec>& x, std::vector<double>& r, Rng& rng) {
-  for (size_t k = x.size(); k > 1; --k) {
-    const size_t j = std::min(static_cast<size_t>(rng.uniform() * static_cast<double>(k)), k - 1);
-    std::swap(x[k - 1], x[j]);
-    std::swap(r[k - 1], r[j]);
-  }
-}
 
 double sphere_mass(double r, double rho) { return rho * 4.0 / 3.0 * M_PI * r * r * r; }
 
-// Contacts with overlap now, per particle (particle–particle) and in all.
-struct Coordination {
-  double mean = 0.0;          // 2 C / N, particle–particle only
+// The engine's coordination() (particle–particle contacts), and what the
+// peers report beside it: walls counted too, rattlers and the 4–6 fraction.
+struct PackingContacts {
+  Coordination particles;     // engine/sim/measure.hpp
   double mean_with_walls = 0.0;
   double rattlers = 0.0;      // fraction of particles with fewer than 2 contacts (walls included)
   double within_4_6 = 0.0;    // fraction of particles with 4..6 contacts (walls included)
-  int64_t contacts = 0;
 };
 
-Coordination coordination(Simulation<3>& sim) {
+PackingContacts packing_contacts(Simulation<3>& sim) {
   sim.rebuild_contacts();
+  PackingContacts c;
+  c.particles = coordination(sim);
   const auto& p = sim.particles();
   std::vector<int> count(p.size(), 0);
-  Coordination c;
   for (const PairGap& g : pair_gaps(sim, false, 0.0)) {
-    if (g.gap >= 0.0) continue;
+    if (g.gap >= 0.0) continue;  // overlapping now, as the peers count a contact
     ++count[g.i];
     ++count[g.j];
-    ++c.contacts;
   }
   const double n = static_cast<double>(p.size());
-  c.mean = 2.0 * static_cast<double>(c.contacts) / n;
   int64_t with_walls = 0;
   for (int i = 0; i < p.size(); ++i) {
     for (const auto& w : sim.walls())
@@ -191,6 +58,8 @@ LawParams packing_law(const VsSpecimen& s) {
   return {{"knc", kn}, {"knt", kn}, {"kt", s.param("kt")}, {"rn", 0.0},
           {"rt", 0.0}, {"mu", s.param("mu")}, {"xi", s.param("xi")}};
 }
+
+}  // namespace
 
 // (a) 20,000 spheres r = 1 mm ± 10 % on the sites of a loose FCC lattice
 // (spacing 2.3 mm, solid fraction ≈ 0.5) in a square box, collapsed under
@@ -268,7 +137,7 @@ VsSpecimen prepare_packing(int n, uint64_t seed) {
                    static_cast<long long>(steps), ke_ratio);
     if (steps >= 10000 && ke_ratio < 1e-5) break;  // mean speed ≈ 0.4 mm/s, below the lid speed
   }
-  const Coordination c = coordination(sim);
+  const PackingContacts c = packing_contacts(sim);
   // Positions in a random order again (the engine sorted them by cell): a
   // code that does not sort must not profit from a tidy order.
   const auto& p = sim.particles();
@@ -282,11 +151,11 @@ VsSpecimen prepare_packing(int n, uint64_t seed) {
   s.set_param("steps", 20000);    // timed steps
   s.set_info("settle_steps", static_cast<double>(steps));
   s.set_info("settle_kinetic_ratio", ke_ratio);
-  s.set_info("coordination", c.mean);
+  s.set_info("coordination", c.particles.mean);
   s.set_info("coordination_with_walls", c.mean_with_walls);
   s.set_info("fraction_4_to_6_contacts", c.within_4_6);
   s.set_info("rattlers", c.rattlers);
-  s.set_info("contacts", static_cast<double>(c.contacts));
+  s.set_info("contacts", static_cast<double>(c.particles.contacts));
   s.x = std::move(xs);
   s.r = std::move(rs);
   if (steps >= max_steps)
@@ -398,6 +267,8 @@ VsSpecimen prepare_block(int n, uint64_t seed) {
 
 // ---------------------------------------------------------------- the timed runs
 
+namespace {
+
 nlohmann::ordered_json result_head(const VsSpecimen& s, int threads, int64_t steps, double dt) {
   nlohmann::ordered_json j;
   j["code"] = "demlab";
@@ -408,6 +279,8 @@ nlohmann::ordered_json result_head(const VsSpecimen& s, int threads, int64_t ste
   j["dt"] = dt;
   return j;
 }
+
+}  // namespace
 
 nlohmann::ordered_json run_packing(const VsSpecimen& s, int64_t steps, int threads) {
   const auto t_setup = Clock::now();
@@ -506,90 +379,6 @@ nlohmann::ordered_json run_block(const VsSpecimen& s, int64_t steps, int threads
   j["strain_at_peak"] = s.param("top_v") * dt * static_cast<double>(peak_step) /
                         (s.param("top_z") - s.param("bottom_z"));
   return j;
-}
-
-}  // namespace
-
-int cmd_bench_vs(int argc, char** argv) {
-  namespace po = boost::program_options;
-  std::string action, problem, input, out;
-  int particles = -1, threads = 1;
-  int64_t steps = -1;
-  uint64_t seed = 1;
-  po::options_description desc(
-      "demlab bench --vs prepare|run|copy [options]\n"
-      "  prepare: build and settle a problem, write its specimen file (--problem, --out)\n"
-      "  run:     time the problem of a specimen file in demlab, one JSON line (--input)\n"
-      "  copy:    read a specimen file and write it again (--input, --out)\n"
-      "bench/vs/run.py runs the whole comparison; see bench/vs/README.md");
-  desc.add_options()("help,h", "this help")
-      ("problem", po::value(&problem), "prepare: packing (issue 7 a) or block (issue 7 b)")
-      ("particles", po::value(&particles)->default_value(-1), "prepare: particles (-1: 20000 packing, 10000 block)")
-      ("seed", po::value(&seed)->default_value(1), "prepare: specimen seed")
-      ("out", po::value(&out), "prepare, copy: the specimen file to write")
-      ("input", po::value(&input), "run, copy: the specimen file to read")
-      ("steps", po::value(&steps)->default_value(-1), "run: timed steps (-1: the file's 'param steps')")
-      ("threads", po::value(&threads)->default_value(1), "run: engine threads (results are the same for any count)");
-  po::options_description hidden;
-  hidden.add_options()("action", po::value(&action));
-  po::positional_options_description pos;
-  pos.add("action", 1);
-  po::options_description all;
-  all.add(desc).add(hidden);
-  po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(argc, argv).options(all).positional(pos).run(), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    input_error("bench --vs: ", e.what());
-  }
-  if (vm.count("help") || action.empty()) {
-    std::cout << desc << "\n";
-    return action.empty() && !vm.count("help") ? 2 : 0;
-  }
-  auto need = [&](const std::string& v, const char* opt) {
-    if (v.empty()) input_error("bench --vs ", action, ": ", opt, " is required");
-  };
-  if (action == "prepare") {
-    need(problem, "--problem");
-    need(out, "--out");
-    if (problem != "packing" && problem != "block")
-      input_error("bench --vs prepare: unknown --problem '", problem, "' (known: packing, block)");
-    const int n = particles > 0 ? particles : (problem == "packing" ? 20000 : 10000);
-    if (n < 50) input_error("bench --vs prepare: --particles ", n, ": expected at least 50");
-    const auto t0 = Clock::now();
-    const VsSpecimen s = problem == "packing" ? prepare_packing(n, seed) : prepare_block(n, seed);
-    write_vs_specimen(out, s);
-    nlohmann::ordered_json j;
-    j["prepared"] = s.problem;
-    j["file"] = out;
-    j["particles"] = s.x.size();
-    j["bonds"] = s.bonds.size();
-    for (const auto& [k, v] : s.params) j["param"][k] = v;
-    for (const auto& [k, v] : s.info) j["info"][k] = v;
-    j["seconds"] = seconds_since(t0);
-    std::cout << j.dump() << std::endl;
-    return 0;
-  }
-  if (action == "copy") {
-    need(input, "--input");
-    need(out, "--out");
-    write_vs_specimen(out, read_vs_specimen(input));
-    return 0;
-  }
-  if (action == "run") {
-    need(input, "--input");
-    if (threads < 1) input_error("bench --vs run: --threads ", threads, ": expected at least 1");
-    set_default_threads(threads);
-    const VsSpecimen s = read_vs_specimen(input);
-    const double file_steps = s.param("steps");
-    const int64_t n_steps = steps > 0 ? steps : static_cast<int64_t>(file_steps);
-    if (n_steps < 1) input_error("bench --vs run: --steps ", n_steps, ": expected at least 1");
-    const auto j = s.problem == "packing" ? run_packing(s, n_steps, threads) : run_block(s, n_steps, threads);
-    std::cout << j.dump() << std::endl;
-    return 0;
-  }
-  input_error("bench --vs: unknown action '", action, "' (known: prepare, run, copy)");
 }
 
 }  // namespace demlab::bench

@@ -5,9 +5,7 @@
 // that the command, the side-by-side comparison (bench/compare) and anyone
 // profiling can run exactly the same problem.
 //
-// Specimens are shuffled after generation: a real specimen comes from random
-// placement and compaction, so its particle order has nothing to do with
-// space, and the engine must not profit from a lattice's tidy order.
+// Specimens are shuffled after generation (bench/shuffle.hpp).
 #include <cstdint>
 #include <string>
 #include <vector>
