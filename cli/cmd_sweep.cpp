@@ -132,8 +132,13 @@ int cmd_sweep(int argc, char** argv) {
   try {
     code = sweep(argc, argv, rank, ranks);
   } catch (const std::exception& e) {
-    std::cerr << "demlab sweep (rank " << rank << "): error: " << e.what() << "\n";
-    MPI_Abort(MPI_COMM_WORLD, 2);
+    // Alone (no mpirun): finish MPI cleanly and let main report it, without
+    // Open MPI's MPI_ABORT banner. With other ranks, they must be stopped.
+    if (ranks == 1) {
+      MPI_Finalize();
+      throw;
+    }
+    MPI_Abort(MPI_COMM_WORLD, report_failure("sweep (rank " + std::to_string(rank) + ")", e));
   }
   MPI_Finalize();
   return code;

@@ -8,8 +8,9 @@
 //
 // A command reports failure by throwing, never by printing and returning a
 // number: InputError and SimulationError (engine/core/error.hpp) and the
-// three errors below. main (cli/main.cpp) catches them in one place, prints
-// the message and exits with the status of this table.
+// three errors below. main (cli/main.cpp) catches them and report_failure()
+// prints the message and gives the status of this table.
+#include <exception>
 #include <stdexcept>
 #include <string>
 
@@ -61,5 +62,10 @@ class Interrupted : public std::runtime_error {
  private:
   int signal_;
 };
+
+// The one mapping from a command's error to its message on stderr ("demlab
+// COMMAND: ...") and its exit status; main uses it, and a sweep rank before
+// MPI_Abort (cli/cmd_sweep.cpp).
+int report_failure(const std::string& command, const std::exception& e);
 
 }  // namespace demlab::cli

@@ -65,28 +65,10 @@ void usage(std::ostream& os) {
 
 // The one place a command's error becomes a message and an exit status.
 int run_command(const Command& c, int argc, char** argv) {
-  using namespace demlab::cli;
-  const std::string name = c.name;
   try {
     return c.run(argc, argv);
-  } catch (const demlab::InputError& e) {
-    std::cerr << "demlab " << name << ": error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const Interrupted& e) {
-    std::cerr << "demlab " << name << ": " << e.what() << "\n";
-    return kExitSignalBase + e.signal();
-  } catch (const TargetMissed& e) {
-    std::cerr << "demlab " << name << ": " << e.what() << "\n";
-    return kExitTargetMissed;
-  } catch (const RunFailed& e) {
-    std::cerr << "demlab " << name << ": " << e.what() << "\n";
-    return kExitRunFailed;
-  } catch (const demlab::SimulationError& e) {
-    std::cerr << "demlab " << name << ": simulation failed: " << e.what() << "\n";
-    return kExitRunFailed;
   } catch (const std::exception& e) {
-    std::cerr << "demlab " << name << ": error: " << e.what() << "\n";
-    return kExitRunFailed;
+    return demlab::cli::report_failure(c.name, e);
   }
 }
 

@@ -112,6 +112,12 @@ demlab_expect_exit(run_threads_too_many lua 2 "--threads 999: expected 0 to 256"
   "${OUT}/threads_999.h5")
 demlab_expect_exit(bench_threads_zero lua 2 "--threads 0: expected 1 to 256" "${BIN}|bench|--threads|0")
 demlab_expect_exit(sweep_jobs_zero lua 2 "--jobs 0: expected 1 to 256" "${BIN}|sweep|nothing.lua|--jobs|0")
+# A sweep's input error outside mpirun: the message and exit 2, no Open MPI MPI_ABORT banner.
+add_test(NAME sweep_input_error_no_mpi_banner
+         COMMAND ${CMAKE_COMMAND} "-DCMD=${BIN}|sweep|${OUT}/no_such_study.lua" -DCODE=2
+                 "-DREGEX=study file '.*no_such_study.lua': no such file" -DNOT_REGEX=MPI_ABORT -P ${EXPECT}
+         WORKING_DIRECTORY ${OUT})
+set_tests_properties(sweep_input_error_no_mpi_banner PROPERTIES LABELS lua TIMEOUT 300)
 # calibrate checks --set against both protocols before its first virtual test
 # (it used to run 6 failing tests, print a row of zeros and exit 3).
 demlab_expect_exit(calibrate_unknown_set lua 2 "--set bogus=1: the protocol has no parameter 'bogus'"

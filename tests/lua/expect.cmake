@@ -2,7 +2,7 @@
 #   cmake -DCMD="prog|arg|arg" -DFAIL=1 -DREGEX="..." [-DEXISTS=file] [-DTHEN="prog|arg"] -P expect.cmake
 # FAIL=1: the command must exit non-zero; FAIL=0: it must exit 0. CODE: the
 # exact exit status instead (cli/exit_codes.hpp). REGEX must match
-# stdout+stderr. EXISTS: a file that must exist afterwards; ABSENT: one that
+# stdout+stderr, NOT_REGEX must not. EXISTS: a file that must exist afterwards; ABSENT: one that
 # must not (input refused before any work writes nothing). THEN: a second
 # command that must exit 0 (e.g. a check of the run file written).
 string(REPLACE "|" ";" cmd "${CMD}")
@@ -23,6 +23,9 @@ if(DEFINED REGEX AND NOT all MATCHES "${REGEX}")
 endif()
 if(DEFINED EXISTS AND NOT EXISTS "${EXISTS}")
   message(FATAL_ERROR "expected file not written: ${EXISTS}")
+endif()
+if(DEFINED NOT_REGEX AND all MATCHES "${NOT_REGEX}")
+  message(FATAL_ERROR "output matches what it must not: ${NOT_REGEX}")
 endif()
 if(DEFINED ABSENT AND EXISTS "${ABSENT}")
   message(FATAL_ERROR "a file was written although the input was refused: ${ABSENT}")
