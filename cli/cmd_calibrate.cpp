@@ -66,9 +66,9 @@ int calibrate_main(int argc, char** argv, const CalibrateCommand& command) {
       "seeds", po::value(&o.seeds)->default_value(3), "packing seeds each iteration runs on; their mean is matched");
   cl.seed(&o.seed, "first packing seed");
   cl.jobs(&o.jobs, "virtual tests at once (compression and tension)");
-  cl.add()("tol-E", po::value(&o.tol_E)->default_value(0.03), "relative tolerance on E")(
-      "tol-nu", po::value(&o.tol_nu)->default_value(0.02), "absolute tolerance on nu")(
-      "tol-sigma", po::value(&o.tol_sigma)->default_value(0.05), "relative tolerance on sigma_c and sigma_t")(
+  cl.add()("tol-E", po::value(&o.tol_E)->default_value(0.03, "0.03"), "relative tolerance on E")(
+      "tol-nu", po::value(&o.tol_nu)->default_value(0.02, "0.02"), "absolute tolerance on nu")(
+      "tol-sigma", po::value(&o.tol_sigma)->default_value(0.05, "0.05"), "relative tolerance on sigma_c and sigma_t")(
       "compression", po::value(&o.compression_protocol), "compression protocol (default tests_lab/uniaxial_compression_<dim>d.lua)")(
       "tension", po::value(&o.tension_protocol), "tension protocol (default tests_lab/uniaxial_tension_<dim>d.lua)")(
       "relations", po::value(&o.relation_table)->default_value("auto"),

@@ -70,7 +70,7 @@ int cmd_report(int argc, char** argv) {
       ("window", po::value(&window)->default_value("auto"),
        "linear part for E' and nu': auto (before the first significant bond failure, else 10-50 % of the peak), "
        "bonds, or stress")
-      ("min-r2", po::value(&options.extract.min_r2)->default_value(0.9),
+      ("min-r2", po::value(&options.extract.min_r2)->default_value(0.9, "0.9"),
        "least R² of the stress-strain fit for a linear part to count as linear")
       ("width", po::value(&options.width)->default_value(900), "figure width [px]")
       ("height", po::value(&options.height)->default_value(600), "figure height [px]");

@@ -126,6 +126,8 @@ demlab_expect_exit(calibrate_unknown_set lua 2 "--set bogus=1: the protocol has 
 demlab_expect(help_exit_codes lua 0 "demlab --version.*exit status.*  0 +success.*  1 +the work began and failed.*  2 +bad input.*  4 +demlab calibrate.*  128\\+N +stopped by signal"
   "${BIN}|--help")
 demlab_expect(demo_help_is_its_own lua 0 "demlab demo \\[options\\]" "${BIN}|demo|--help")
+# Defaults print as typed (they printed as 0.029999999999999999).
+demlab_expect(help_defaults_as_typed lua 0 "--tol-E arg \\(=0.03\\).*--tol-sigma arg \\(=0.05\\)" "${BIN}|calibrate|--help")
 
 # The report stage on the real 2D compression and tension runs written above
 # (tests/reports/real_run_test.cpp reads them from DEMLAB_REPORT_RUNS).
