@@ -103,6 +103,7 @@ RunSession::~RunSession() = default;
 void RunSession::run() {
   if (!r_.restart.empty()) take_restart_identity();
   check_inputs();
+  set_up_context();
   set_up_checkpoint();
   set_up_sandbox();
   // A restart's --set are the checkpoint's, checked by the run that wrote it.
@@ -175,6 +176,10 @@ void RunSession::check_inputs() {
   check_writable_folder(r_.out, "--out");
   // The material the protocol will read (demlab.material): missing or malformed is bad input.
   if (const std::string mpath = lua::material_path(r_.material); !mpath.empty()) read_material_file(mpath);
+}
+
+// What the protocol sees of the command line (lua/run_context.hpp), and the engine's thread count.
+void RunSession::set_up_context() {
   set_default_threads(r_.threads > 0 ? r_.threads : automatic_threads());
   ctx_.sandboxed = !r_.unsafe_lua;
   ctx_.seed = r_.seed;

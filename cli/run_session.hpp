@@ -4,8 +4,10 @@
 //
 //   take_restart_identity  --restart: the run's identity from the checkpoint; what is typed again must match
 //   check_inputs           everything that can be checked before any work (exit 2, nothing written)
+//   set_up_context         what the protocol sees of the command line; the engine's threads
 //   set_up_checkpoint      --checkpoint-every / --checkpoint / a restart
 //   set_up_sandbox         the folders a sandboxed protocol may read
+//   check_set_names        --set against the protocol's parameters (cli/protocol_check.hpp)
 //   stamp_record           provenance and the run's settings in the record
 //   run_protocol           the Lua run under the signal guard, its failure turned into the record's error
 //   write                  the run file, complete or marked incomplete, and the closing lines
@@ -52,6 +54,7 @@ class RunSession {
  private:
   void take_restart_identity();
   void check_inputs();
+  void set_up_context();
   void set_up_checkpoint();
   void set_up_sandbox();
   void stamp_record();
