@@ -28,8 +28,10 @@ MaterialFile load_material(const std::string& what) {
 }
 
 // Everything the calibration can be told wrong before its first virtual test:
-// the material and options (study's check stage) and --set against both protocols.
+// the report folder, the material and options (study's check stage) and --set
+// against both protocols.
 void check_before_work(const MaterialFile& m, const CalibrationOptions& o) {
+  check_writable_dir(o.out_dir, "--out");
   const CalibrationOptions resolved = check_calibration(m, o);
   for (const std::string& protocol : {resolved.compression_protocol, resolved.tension_protocol})
     check_set_names(protocol, resolved.set);

@@ -41,6 +41,7 @@ int cmd_regress(int argc, char** argv) {
   if (!cl.parse(argc, argv)) return kExitOk;
   if (suite_path.empty()) input_error("no suite given (usage: demlab regress SUITE_DIR [--update -m WHY] [--out DIR] [--junit FILE])");
   if (!o.update && (cl.given("message") || cl.given("by"))) input_error("--message and --by go with --update");
+  check_writable_dir(o.out_dir, "--out");
   const Suite suite = read_suite(suite_path);
   if (list) {
     for (const RegressCase& c : suite.cases)

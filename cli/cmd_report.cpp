@@ -85,6 +85,7 @@ int cmd_report(int argc, char** argv) {
   }
   if (inputs.empty()) input_error("no run file given (see demlab report --help)");
   if (out.empty()) input_error("--out DIR is required: the folder the report is written to");
+  check_writable_dir(out, "--out");
   if (options.width < 100 || options.height < 100)
     input_error("--width/--height ", options.width, "x", options.height, ": expected at least 100x100 px");
   if (window == "auto") options.extract.window = ExtractOptions::Window::automatic;

@@ -101,6 +101,7 @@ int sweep(int argc, char** argv, int rank, int ranks) {
   std::cout.clear();
   if (!go) return kExitOk;
   if (study_path.empty()) input_error("no study file given (usage: demlab sweep STUDY.lua [--out DIR] [--jobs N])");
+  check_writable_dir(o.out_dir, "--out");
   o.rank = rank;
   o.ranks = ranks;
   o.quiet = o.quiet || rank != 0;

@@ -1,5 +1,8 @@
 #include "cli/command_line.hpp"
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <iostream>
 
 #include "engine/core/error.hpp"
@@ -67,6 +70,15 @@ bool CommandLine::given(const std::string& option) const {
 }
 
 void CommandLine::print_help(std::ostream& os) const { os << visible_ << "\n"; }
+
+void check_writable_dir(const std::string& dir, const char* option) {
+  namespace fs = std::filesystem;
+  fs::path p = fs::absolute(dir.empty() ? "." : dir);
+  std::error_code ec;
+  while (!fs::exists(p, ec) && p.has_parent_path() && p != p.parent_path()) p = p.parent_path();
+  if (!fs::is_directory(p, ec)) input_error(option, " ", dir, ": '", p.string(), "' is not a folder");
+  if (::access(p.c_str(), W_OK | X_OK) != 0) input_error(option, " ", dir, ": the folder '", p.string(), "' is not writable");
+}
 
 std::map<std::string, std::string> split_sets(const std::vector<std::string>& pairs) {
   std::map<std::string, std::string> out;

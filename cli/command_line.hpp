@@ -59,6 +59,11 @@ class CommandLine {
   std::vector<std::function<void()>> checks_;        // conversions and range checks, after parsing
 };
 
+// A folder the command will create (with its parents) and write into: its
+// nearest existing ancestor must be a folder this process may write, so a
+// typo in --out is refused before the work, not after it. "" is the current folder.
+void check_writable_dir(const std::string& dir, const char* option);
+
 // name=value pairs ("--set n=400") into a map; InputError for a pair without a name or '='.
 std::map<std::string, std::string> split_sets(const std::vector<std::string>& pairs);
 

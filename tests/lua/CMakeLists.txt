@@ -122,6 +122,11 @@ set_tests_properties(sweep_input_error_no_mpi_banner PROPERTIES LABELS lua TIMEO
 # (it used to run 6 failing tests, print a row of zeros and exit 3).
 demlab_expect_exit(calibrate_unknown_set lua 2 "--set bogus=1: the protocol has no parameter 'bogus'"
   "${BIN}|calibrate|default|--set|bogus=1|--out|${OUT}/calibrate_bogus" "${OUT}/calibrate_bogus")
+# A report folder that cannot be created is refused before the first virtual test (it was exit 1 after it).
+demlab_expect_exit(calibrate_out_not_a_folder lua 2 "--out /dev/null/calibration: '/dev/null' is not a folder"
+  "${BIN}|calibrate|default|--out|/dev/null/calibration")
+demlab_expect_exit(sweep_out_not_a_folder lua 2 "--out /dev/null/sweep: '/dev/null' is not a folder"
+  "${BIN}|sweep|${OUT}/no_such_study.lua|--out|/dev/null/sweep")
 # One table of exit codes, printed by demlab --help.
 demlab_expect(help_exit_codes lua 0 "demlab --version.*exit status.*  0 +success.*  1 +the work began and failed.*  2 +bad input.*  4 +demlab calibrate.*  128\\+N +stopped by signal"
   "${BIN}|--help")
