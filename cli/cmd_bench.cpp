@@ -42,6 +42,47 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+// "all", or the one case of that name; InputError listing the known ones.
+std::vector<const bench::CaseInfo*> select_cases(const std::string& name) {
+  std::vector<const bench::CaseInfo*> run;
+  if (name == "all") {
+    for (const auto& c : bench::cases()) run.push_back(&c);
+  } else if (const bench::CaseInfo* c = bench::find_case(name)) {
+    run.push_back(c);
+  } else {
+    std::string known;
+    for (const auto& k : bench::cases()) known += (known.empty() ? "" : ", ") + std::string(k.name);
+    input_error("unknown bench case '", name, "' (known: ", known, ")");
+  }
+  return run;
+}
+
+// One JSON line per run and, with repeat > 1, the median line with the spread.
+void run_case(const bench::CaseInfo& c, const bench::CaseOptions& opt, int repeat) {
+  std::vector<double> rates, secs;
+  nlohmann::ordered_json last;
+  for (int k = 0; k < repeat; ++k) {
+    bench::CaseOptions o = opt;
+    if (k + 1 < repeat) o.dump.clear();  // the state of the last run only
+    const bench::CaseResult r = c.run(o);
+    last = to_json(r);
+    if (repeat > 1) last["run"] = k + 1;
+    std::cout << last.dump() << std::endl;
+    rates.push_back(r.particle_steps_per_s);
+    secs.push_back(r.wall_seconds);
+  }
+  if (repeat < 2) return;
+  nlohmann::ordered_json m = last;
+  m.erase("run");
+  m["median_of"] = repeat;
+  const double med = median(rates);
+  m["wall_seconds"] = std::round(median(secs) * 1e4) / 1e4;
+  m["particle_steps_per_s"] = std::round(med);
+  m["spread"] = std::round((*std::max_element(rates.begin(), rates.end()) -
+                            *std::min_element(rates.begin(), rates.end())) / med * 1e3) / 1e3;
+  std::cout << m.dump() << std::endl;
+}
+
 }  // namespace
 
 int cmd_bench(int argc, char** argv) {
@@ -70,41 +111,7 @@ int cmd_bench(int argc, char** argv) {
   if (opt.particles < 2) input_error("--particles ", opt.particles, ": expected at least 2");
   if (repeat < 1) input_error("--repeat ", repeat, ": expected at least 1");
   set_default_threads(opt.threads);
-  std::vector<const bench::CaseInfo*> run;
-  if (case_name == "all") {
-    for (const auto& c : bench::cases()) run.push_back(&c);
-  } else if (const bench::CaseInfo* c = bench::find_case(case_name)) {
-    run.push_back(c);
-  } else {
-    std::string known;
-    for (const auto& k : bench::cases()) known += (known.empty() ? "" : ", ") + std::string(k.name);
-    input_error("unknown bench case '", case_name, "' (known: ", known, ")");
-  }
-  for (const bench::CaseInfo* c : run) {
-    std::vector<double> rates, secs;
-    nlohmann::ordered_json last;
-    for (int k = 0; k < repeat; ++k) {
-      bench::CaseOptions o = opt;
-      if (k + 1 < repeat) o.dump.clear();
-      const bench::CaseResult r = c->run(o);
-      last = to_json(r);
-      if (repeat > 1) last["run"] = k + 1;
-      std::cout << last.dump() << std::endl;
-      rates.push_back(r.particle_steps_per_s);
-      secs.push_back(r.wall_seconds);
-    }
-    if (repeat > 1) {
-      nlohmann::ordered_json m = last;
-      m.erase("run");
-      m["median_of"] = repeat;
-      const double med = median(rates);
-      m["wall_seconds"] = std::round(median(secs) * 1e4) / 1e4;
-      m["particle_steps_per_s"] = std::round(med);
-      m["spread"] = std::round((*std::max_element(rates.begin(), rates.end()) -
-                                *std::min_element(rates.begin(), rates.end())) / med * 1e3) / 1e3;
-      std::cout << m.dump() << std::endl;
-    }
-  }
+  for (const bench::CaseInfo* c : select_cases(case_name)) run_case(*c, opt, repeat);
   return kExitOk;
 }
 

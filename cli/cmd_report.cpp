@@ -50,6 +50,27 @@ std::vector<std::string> expand(const std::vector<std::string>& inputs) {
   return out;
 }
 
+ExtractOptions::Window window_of(const std::string& window) {
+  if (window == "auto") return ExtractOptions::Window::automatic;
+  if (window == "bonds") return ExtractOptions::Window::before_failure;
+  if (window == "stress") return ExtractOptions::Window::stress;
+  input_error("--window '", window, "': expected auto, bonds or stress");
+}
+
+// Without --kind: compare with --against, run for one input (cutting for a
+// run of the cutting protocol, which has its own report), relations for several.
+std::string default_kind(const std::vector<std::string>& files, bool against) {
+  if (against) return "compare";
+  if (files.size() != 1) return "relations";
+  return is_cutting_run(files[0]) ? "cutting" : "run";
+}
+
+void print_kinds(std::ostream& os) {
+  os << "report kinds:\n";
+  for (const ReportInfo& r : report_kinds())
+    os << "  " << r.name << std::string(11 - std::string(r.name).size(), ' ') << r.help << "\n";
+}
+
 }  // namespace
 
 int cmd_report(int argc, char** argv) {
@@ -75,12 +96,8 @@ int cmd_report(int argc, char** argv) {
       ("width", po::value(&options.width)->default_value(900), "figure width [px]")
       ("height", po::value(&options.height)->default_value(600), "figure height [px]");
   cl.positional("input", &inputs, -1);
-  auto kinds = [](std::ostream& os) {
-    os << "report kinds:\n";
-    for (const ReportInfo& r : report_kinds()) os << "  " << r.name << std::string(11 - std::string(r.name).size(), ' ') << r.help << "\n";
-  };
   if (!cl.parse(argc, argv)) {
-    kinds(std::cout);
+    print_kinds(std::cout);
     return kExitOk;
   }
   if (inputs.empty()) input_error("no run file given (see demlab report --help)");
@@ -88,15 +105,9 @@ int cmd_report(int argc, char** argv) {
   check_writable_dir(out, "--out");
   if (options.width < 100 || options.height < 100)
     input_error("--width/--height ", options.width, "x", options.height, ": expected at least 100x100 px");
-  if (window == "auto") options.extract.window = ExtractOptions::Window::automatic;
-  else if (window == "bonds") options.extract.window = ExtractOptions::Window::before_failure;
-  else if (window == "stress") options.extract.window = ExtractOptions::Window::stress;
-  else input_error("--window '", window, "': expected auto, bonds or stress");
+  options.extract.window = window_of(window);
   const std::vector<std::string> files = expand(inputs), files_against = expand(against);
-  const bool default_kind = kind.empty();
-  if (kind.empty()) kind = !against.empty() ? "compare" : files.size() == 1 ? "run" : "relations";
-  // A single run of the cutting protocol has its own report.
-  if (default_kind && kind == "run" && is_cutting_run(files[0])) kind = "cutting";
+  if (kind.empty()) kind = default_kind(files, !against.empty());
   const ReportInfo& info = find_report(kind);  // an unknown kind fails before any file is read
   if (info.sets == 2 && against.empty()) input_error("--kind ", kind, " needs a second set: --against RUN.h5 ...");
   if (info.sets == 1 && !against.empty()) input_error("--against is for --kind compare, not '", kind, "'");
