@@ -63,9 +63,9 @@ SweepTable gather(const std::vector<std::string>& columns, std::vector<SampleRow
 
 // The relations report (micro–macro relations fitted over the samples) on
 // every protocol's run files, one report per protocol in <out>/report_<label>.
-int relations_report(const Study& study, const SweepOptions& o, const SweepTable& table) {
+void relations_report(const Study& study, const SweepOptions& o, const SweepTable& table) {
   const SweepPaths paths = sweep_paths(study, o);
-  if (o.no_report) return 0;
+  if (o.no_report) return;
   for (const StudyProtocol& p : study.protocols) {
     std::vector<std::string> runs;
     for (const SampleRow& r : table.rows) runs.push_back(paths.run(r.sample, p.label));
@@ -77,7 +77,6 @@ int relations_report(const Study& study, const SweepOptions& o, const SweepTable
               << " runs (" << res.skipped.size() << " left out)\n";
     std::cout << res.index << "\n";
   }
-  return 0;
 }
 
 int sweep(int argc, char** argv, int rank, int ranks) {
@@ -109,7 +108,7 @@ int sweep(int argc, char** argv, int rank, int ranks) {
   std::vector<std::string> columns;
   std::vector<SampleRow> mine = run_sweep_share(study, o, columns);
   SweepTable table = gather(columns, std::move(mine), ranks);
-  if (rank != 0) return 0;
+  if (rank != 0) return kExitOk;
   const auto files = write_sweep_table(table, study, o);
   int ok = 0;
   const auto ok_col = std::find(columns.begin(), columns.end(), study.protocols.front().label + ".ok") - columns.begin();
@@ -117,7 +116,8 @@ int sweep(int argc, char** argv, int rank, int ranks) {
   std::cerr << "sweep '" << study.name << "': " << table.rows.size() << " samples, " << ok << " with a result for '"
             << study.protocols.front().label << "'\n";
   for (const auto& f : files) std::cout << f << "\n";
-  return relations_report(study, o, table);
+  relations_report(study, o, table);
+  return kExitOk;
 }
 
 }  // namespace
@@ -129,7 +129,7 @@ int cmd_sweep(int argc, char** argv) {
   int rank = 0, ranks = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  int code = 0;
+  int code = kExitOk;
   try {
     code = sweep(argc, argv, rank, ranks);
   } catch (const std::exception& e) {
