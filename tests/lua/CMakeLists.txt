@@ -127,6 +127,9 @@ demlab_expect_exit(calibrate_out_not_a_folder lua 2 "--out /dev/null/calibration
   "${BIN}|calibrate|default|--out|/dev/null/calibration")
 demlab_expect_exit(sweep_out_not_a_folder lua 2 "--out /dev/null/sweep: '/dev/null' is not a folder"
   "${BIN}|sweep|${OUT}/no_such_study.lua|--out|/dev/null/sweep")
+# Work that began and failed is exit 1 (a calibration whose virtual tests all fail was exit 3, undocumented).
+demlab_expect_exit(calibrate_no_result lua 1 "no virtual test gave a result.*virtual test failed \\(exit 1\\)"
+  "${BIN}|calibrate|default|--compression|${HERE}/runtime_error.lua|--tension|${HERE}/runtime_error.lua|--quiet|--out|${OUT}/calibrate_no_result")
 # One table of exit codes, printed by demlab --help.
 demlab_expect(help_exit_codes lua 0 "demlab --version.*exit status.*  0 +success.*  1 +the work began and failed.*  2 +bad input.*  4 +demlab calibrate.*  128\\+N +stopped by signal"
   "${BIN}|--help")
