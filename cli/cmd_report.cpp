@@ -5,11 +5,12 @@
 // stderr and in the report, and skipped; the report fails only when no
 // usable run is left (or gnuplot is missing, or the folder cannot be written).
 #include <algorithm>
-#include <boost/program_options.hpp>
 #include <filesystem>
 #include <iostream>
 
+#include "cli/command_line.hpp"
 #include "cli/commands.hpp"
+#include "cli/exit_codes.hpp"
 #include "engine/core/error.hpp"
 #include "reports/gnuplot.hpp"
 #include "reports/report.hpp"
@@ -49,6 +50,27 @@ std::vector<std::string> expand(const std::vector<std::string>& inputs) {
   return out;
 }
 
+ExtractOptions::Window window_of(const std::string& window) {
+  if (window == "auto") return ExtractOptions::Window::automatic;
+  if (window == "bonds") return ExtractOptions::Window::before_failure;
+  if (window == "stress") return ExtractOptions::Window::stress;
+  input_error("--window '", window, "': expected auto, bonds or stress");
+}
+
+// Without --kind: compare with --against, run for one input (cutting for a
+// run of the cutting protocol, which has its own report), relations for several.
+std::string default_kind(const std::vector<std::string>& files, bool against) {
+  if (against) return "compare";
+  if (files.size() != 1) return "relations";
+  return is_cutting_run(files[0]) ? "cutting" : "run";
+}
+
+void print_kinds(std::ostream& os) {
+  os << "report kinds:\n";
+  for (const ReportInfo& r : report_kinds())
+    os << "  " << r.name << std::string(11 - std::string(r.name).size(), ' ') << r.help << "\n";
+}
+
 }  // namespace
 
 int cmd_report(int argc, char** argv) {
@@ -56,12 +78,12 @@ int cmd_report(int argc, char** argv) {
   std::vector<std::string> inputs, against;
   std::string kind, out, label_a, label_b, window = "auto";
   ReportOptions options;
-  po::options_description desc(
-      "demlab report RUN.h5 [RUN.h5 ...] [--kind NAME] --out DIR\n"
-      "  (a folder as input stands for its *.h5 files)\n\noptions");
-  desc.add_options()("help,h", "this help")
-      ("kind", po::value(&kind), "report kind (see below); default: run for one input (cutting for a "
-                                 "cutting run), relations for several, compare when --against is given")
+  CommandLine cl("report",
+                 "demlab report RUN.h5 [RUN.h5 ...] [--kind NAME] --out DIR\n\n"
+                 "Extracts macro properties from run files and draws a report (a folder as input stands\n"
+                 "for its *.h5 files).");
+  cl.add()("kind", po::value(&kind), "report kind (see below); default: run for one input (cutting for a "
+                                     "cutting run), relations for several, compare when --against is given")
       ("out,o", po::value(&out), "output folder (created; index.md, summary.json and the figures go there)")
       ("against", po::value(&against)->multitoken(), "the second set of run files, for --kind compare")
       ("label", po::value(&label_a), "name of the (first) set in the report")
@@ -69,49 +91,23 @@ int cmd_report(int argc, char** argv) {
       ("window", po::value(&window)->default_value("auto"),
        "linear part for E' and nu': auto (before the first significant bond failure, else 10-50 % of the peak), "
        "bonds, or stress")
-      ("min-r2", po::value(&options.extract.min_r2)->default_value(0.9),
+      ("min-r2", po::value(&options.extract.min_r2)->default_value(0.9, "0.9"),
        "least R² of the stress-strain fit for a linear part to count as linear")
       ("width", po::value(&options.width)->default_value(900), "figure width [px]")
       ("height", po::value(&options.height)->default_value(600), "figure height [px]");
-  po::options_description hidden;
-  hidden.add_options()("input", po::value(&inputs)->multitoken(), "run files (positional)");
-  po::options_description all;
-  all.add(desc).add(hidden);
-  po::positional_options_description pos;
-  pos.add("input", -1);
-  po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(argc, argv).options(all).positional(pos).run(), vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    input_error(e.what());
+  cl.positional("input", &inputs, -1);
+  if (!cl.parse(argc, argv)) {
+    print_kinds(std::cout);
+    return kExitOk;
   }
-  auto kinds = [](std::ostream& os) {
-    os << "\nreport kinds:\n";
-    for (const ReportInfo& r : report_kinds()) os << "  " << r.name << std::string(11 - std::string(r.name).size(), ' ') << r.help << "\n";
-  };
-  if (vm.count("help")) {
-    std::cout << desc;
-    kinds(std::cout);
-    return 0;
-  }
-  if (inputs.empty()) {
-    std::cerr << "demlab report: no run file given\n\n" << desc;
-    kinds(std::cerr);
-    return 2;
-  }
+  if (inputs.empty()) input_error("no run file given (see demlab report --help)");
   if (out.empty()) input_error("--out DIR is required: the folder the report is written to");
+  check_writable_dir(out, "--out");
   if (options.width < 100 || options.height < 100)
     input_error("--width/--height ", options.width, "x", options.height, ": expected at least 100x100 px");
-  if (window == "auto") options.extract.window = ExtractOptions::Window::automatic;
-  else if (window == "bonds") options.extract.window = ExtractOptions::Window::before_failure;
-  else if (window == "stress") options.extract.window = ExtractOptions::Window::stress;
-  else input_error("--window '", window, "': expected auto, bonds or stress");
+  options.extract.window = window_of(window);
   const std::vector<std::string> files = expand(inputs), files_against = expand(against);
-  const bool default_kind = kind.empty();
-  if (kind.empty()) kind = !against.empty() ? "compare" : files.size() == 1 ? "run" : "relations";
-  // A single run of the cutting protocol has its own report.
-  if (default_kind && kind == "run" && is_cutting_run(files[0])) kind = "cutting";
+  if (kind.empty()) kind = default_kind(files, !against.empty());
   const ReportInfo& info = find_report(kind);  // an unknown kind fails before any file is read
   if (info.sets == 2 && against.empty()) input_error("--kind ", kind, " needs a second set: --against RUN.h5 ...");
   if (info.sets == 1 && !against.empty()) input_error("--against is for --kind compare, not '", kind, "'");
@@ -127,7 +123,7 @@ int cmd_report(int argc, char** argv) {
   std::cout << "demlab report: " << kind << " report of " << res.runs_used << " run(s)"
             << (res.skipped.empty() ? "" : ", " + std::to_string(res.skipped.size()) + " input(s) skipped") << ", "
             << res.figures.size() << " figure(s): " << res.index << "\n";
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace demlab::cli
