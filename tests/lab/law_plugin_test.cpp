@@ -65,7 +65,7 @@ TEST(LawPlugin, RefusedWithoutThePlugin) {
   const auto [rc, out] = shell(std::string(DEMLAB_BINARY) + " run " + DEMLAB_SOURCE_DIR +
                                "/tests_lab/uniaxial_compression_2d.lua --set n=120 --material " +
                                write_material(dir).string() + " --out " + (dir / "no.h5").string());
-  EXPECT_NE(rc, 0) << out;
+  EXPECT_EQ(rc, 2) << out;  // bad input, found before any work (docs/exit-codes.md)
   EXPECT_THAT(out, HasSubstr("unknown contact law 'central_bond' (known: cimne_bonded, hertz_mindlin)"));
 }
 

@@ -6,6 +6,9 @@
 # must not (input refused before any work writes nothing). THEN: a second
 # command that must exit 0 (e.g. a check of the run file written).
 string(REPLACE "|" ";" cmd "${CMD}")
+if(DEFINED ABSENT)
+  file(REMOVE "${ABSENT}")  # a file from an earlier run in this build folder is not this run's
+endif()
 execute_process(COMMAND ${cmd} RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
 set(all "${out}${err}")
 message("${all}")
