@@ -173,8 +173,19 @@ inline double moment_energy(double bend, double twist, const BondSection& s) {
 
 }  // namespace
 
+// The plain law and the one with moment-carrying bonds are two instances of
+// one loop: the plain one keeps its constant history stride and has no
+// moment code at all, so kr = 0 costs nothing.
 template <int D>
 void CimneBonded<D>::compute(ContactBatch<D>& b) const {
+  if (moment_) compute_batch<true>(b);
+  else compute_batch<false>(b);
+}
+
+template <int D>
+template <bool Moment>
+void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
+  constexpr int stride = Moment ? kHist + kMomentSize : kHist;
   using T = Dim<D>;
   using Vec = typename T::Vec;
   const ParticleStore<D>& p = *b.p;
@@ -187,7 +198,7 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
   const bool instant = b.instant;
   for (int k = b.begin; k < b.end; ++k) {
     const int i = b.pairs[k].i, j = b.pairs[k].j;
-    double* h = b.history + static_cast<size_t>(k) * stride_;
+    double* h = b.history + static_cast<size_t>(k) * stride;
     const auto apart = [&] {  // a Verlet candidate not touching: a third of a dense packing's list
       // The friction spring forgets a lost contact. A spring already zero
       // (most candidates stay apart step after step) is not written again:
@@ -252,7 +263,7 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
       central = fn - (urn_points > 0.0 ? knt_ : knc_) * urn_points;
       ft = kt_ * (ur - urn_points * n);
       bool fail_n, fail_t;
-      if (moment_) {
+      if constexpr (Moment) {
         section = bond_section<D>(std::min(p.r[i], p.r[j]), kr_, knt_, kt_);
         typename T::Ang m = load_moment<D>(h + kMoment);
         if constexpr (D == 2) bend = advance_moment(m, p.w[i], p.w[j], dt, section, twist);
@@ -269,7 +280,7 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
       if (fail_n || fail_t) {
         // Fig. 10: the bond breaks for good; its stored energy is released.
         tally.broken_bond_energy += fn * fn * half_inv_kn + ft.squaredNorm() * half_inv_kt_;
-        if (moment_) {
+        if constexpr (Moment) {
           tally.broken_bond_energy += moment_energy(bend, twist, section);
           store_moment<D>(h + kMoment, T::ang_zero());
           mom = T::ang_zero();
@@ -314,7 +325,7 @@ void CimneBonded<D>::compute(ContactBatch<D>& b) const {
     }
     ++tally.active;
     const Vec f_off = f - central * n;  // the central part has no arm
-    if (moment_ && now_bonded) {
+    if (Moment && now_bonded) {
       if (instant) tally.elastic_energy += moment_energy(bend, twist, section);
       b.emit(k, i, j, f, T::cross(arm_i, f_off) + mom, -T::cross(arm_j, f_off) - mom);
     } else {

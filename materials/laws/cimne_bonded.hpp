@@ -59,6 +59,10 @@ class CimneBonded final : public ContactLaw<D> {
   static constexpr int kMoment = kHist, kMomentSize = D == 2 ? 1 : 3;
 
  private:
+  template <bool Moment>
+  void compute_batch(ContactBatch<D>& batch) const;
+
+ private:
   LawParams params_;
   double knc_, knt_, kt_;  // effective stiffnesses (× thickness in 2D) [N/m]
   double rn_, rt_;         // effective bond strengths [N]
