@@ -19,6 +19,7 @@
 #include "reports/extract.hpp"
 #include "reports/gnuplot.hpp"
 #include "study/jobs.hpp"
+#include "study/calibration_names.hpp"
 #include "study/micro_groups.hpp"
 #include "study/relation_table.hpp"
 
@@ -188,7 +189,7 @@ class Calibration {
  public:
   Calibration(const MaterialFile& material, const CalibrationOptions& o)
       : material_(material), o_(o), t_(material.macro), dimtag_(std::to_string(o.dim) + "d"),
-        start_(std::chrono::steady_clock::now()) {
+        n_(calibration_names(material.law)), start_(std::chrono::steady_clock::now()) {
     res_.report_dir = o.out_dir.empty() ? material.name + "_calibration_" + dimtag_ : o.out_dir;
     runner_.dir = res_.report_dir;
     has_Et_ = std::isfinite(t_.E_tension) && t_.E_tension > 0;
@@ -210,7 +211,7 @@ class Calibration {
   // The material's own parameters, or the shipped (or given) relation table's inversion of the targets.
   void first_guess() {
     p_ = o_.dim == 3 ? material_.params_3d : material_.params;
-    knc_knt_ = p_.at("knc") / p_.at("knt");
+    knc_knt_ = p_.at(n_.knc) / p_.at(n_.knt);
     const std::string table_path = o_.relation_table == "auto" ? shipped_relation_table(o_.dim) : o_.relation_table;
     if (table_path.empty()) {
       res_.first_guess = material_.file.empty() ? "the material's parameters" : material_.file;
@@ -255,24 +256,24 @@ class Calibration {
     step.measured = mean_of(step.seeds);
     const Macro& m = step.measured;
     res_.steps.push_back(step);
-    const auto g = micro_groups_of(law_schema(material_.law), p_, material_.reference_radius);
+    const double kt_knc = n_.kt_knc(p_), rt_rn = n_.rt_rn(p_);
     char line[256];
     std::snprintf(line, sizeof line, "%3d  %10.4g  %7.4f  %7.4f  %10.4g  %10.4g  %6.4f  %10.4g  %10.4g  %3d", it,
-                  p_.at("knc"), g.at("kt_knc"), g.at("rt_rn"), p_.at("rn"), m.E, m.nu, m.sigma_c, m.sigma_t,
+                  p_.at(n_.knc), kt_knc, rt_rn, p_.at(n_.rn), m.E, m.nu, m.sigma_c, m.sigma_t,
                   runner_.tests);
     say(line);
     if (!m.ok) {
       failed_ = true;
       res_.messages.push_back("iteration " + std::to_string(it) + ": the virtual tests gave no result: " + m.error);
-      name_unreached(res_, t_, o_, "the step to K_T/K_nc = " + fmt(g.at("kt_knc")) + ", R_T/R_n = " +
-                                       fmt(g.at("rt_rn")) + " left what the protocol accepts");
+      name_unreached(res_, t_, o_, "the step to K_T/K_nc = " + fmt(kt_knc) + ", R_T/R_n = " +
+                                       fmt(rt_rn) + " left what the protocol accepts");
       return false;
     }
     if (within(m)) {
       res_.converged = !nu_frozen_ && !ratio_frozen_;
       return false;
     }
-    next_parameters(step, std::log(g.at("kt_knc")), std::log(g.at("rt_rn")));
+    next_parameters(step, std::log(kt_knc), std::log(rt_rn));
     return true;
   }
 
@@ -280,15 +281,15 @@ class Calibration {
   // secant steps on x = ln(K_T/K_nc) for ν and y = ln(R_T/R_n) for σc/σt.
   void next_parameters(const CalibrationStep& step, double x, double y) {
     const Macro& m = step.measured;
-    const double knc = p_.at("knc") * t_.E / m.E;
-    const double rn = p_.at("rn") * t_.sigma_t / m.sigma_t;
+    const double knc = p_.at(n_.knc) * t_.E / m.E;
+    const double rn = p_.at(n_.rn) * t_.sigma_t / m.sigma_t;
     const double x_new = nu_frozen_ ? x : nu_step(m, x);
     const double y_new = ratio_frozen_ ? y : ratio_step(m, y);
-    p_["knc"] = knc;
-    p_["kt"] = std::exp(x_new) * knc;
-    p_["knt"] = has_Et_ ? p_.at("knt") * (knc / step.params.at("knc")) * t_.E_tension / m.E_tension : knc / knc_knt_;
-    p_["rn"] = rn;
-    p_["rt"] = std::exp(y_new) * rn;
+    p_[n_.knc] = knc;
+    p_[n_.kt] = std::exp(x_new) * knc;
+    p_[n_.knt] = has_Et_ ? p_.at(n_.knt) * (knc / step.params.at(n_.knc)) * t_.E_tension / m.E_tension : knc / knc_knt_;
+    p_[n_.rn] = rn;
+    p_[n_.rt] = std::exp(y_new) * rn;
   }
 
   // A target found out of reach freezes its group at the bound; the others go on.
@@ -402,6 +403,7 @@ class Calibration {
   const CalibrationOptions& o_;
   const MacroTargets& t_;
   const std::string dimtag_;
+  const CalibrationNames n_;  // the law's names of the parameters calibration steps
   const std::chrono::steady_clock::time_point start_;
   CalibrationResult res_;
   Runner runner_{material_, o_, {}};  // its folder is set with res_.report_dir
@@ -418,8 +420,12 @@ class Calibration {
 CalibrationOptions check_calibration(const MaterialFile& material, const CalibrationOptions& o_in) {
   CalibrationOptions o = o_in;
   if (o.dim != 2 && o.dim != 3) input_error("--dim = ", o.dim, ", expected 2 or 3");
-  if (material.law != "cimne_bonded")
-    input_error("material '", material.name, "': calibration needs law cimne_bonded, got '", material.law, "'");
+  CalibrationNames names;
+  try {
+    names = calibration_names(material.law);
+  } catch (const InputError& e) {
+    input_error("material '", material.name, "': ", e.what());
+  }
   const MacroTargets& t = material.macro;
   need_positive(t.E, "E", material);
   need_positive(t.sigma_c, "sigma_c", material);
@@ -441,7 +447,7 @@ CalibrationOptions check_calibration(const MaterialFile& material, const Calibra
   if (o.dim == 3 && material.params_3d.empty())
     input_error("material '", material.name, "' has no params_3d: give a 3D first guess to calibrate in 3D");
   const LawParams& p = o.dim == 3 ? material.params_3d : material.params;
-  for (const char* k : {"knc", "knt", "kt", "rn", "rt"})
+  for (const std::string& k : {names.knc, names.knt, names.kt, names.rn, names.rt})
     if (!p.count(k) || !(p.at(k) > 0)) input_error("material '", material.name, "': first guess lacks a positive '", k, "'");
   return o;
 }

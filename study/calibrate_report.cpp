@@ -14,6 +14,7 @@
 #include "reports/gnuplot.hpp"
 #include "study/calibrate.hpp"
 #include "study/format.hpp"
+#include "study/calibration_names.hpp"
 #include "study/micro_groups.hpp"
 
 namespace demlab {
@@ -154,10 +155,10 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
   md << "\n## Calibrated micro parameters (at reference radius " << g4(material.reference_radius) << " m)\n\n| parameter | value |\n|---|---|\n";
   for (const auto& [k, v] : p) md << "| " << k << " | " << g4(v) << " |\n";
   md << "\n## Iterations\n\n| it | knc | K_T/K_nc | R_T/R_n | rn | E | ν | σc | σt |\n|---|---|---|---|---|---|---|---|---|\n";
+  const CalibrationNames n = calibration_names(material.law);
   for (const auto& s : res.steps) {
-    const auto g = micro_groups_of(law_schema(material.law), s.params, material.reference_radius);
-    md << "| " << s.iteration << " | " << g4(s.params.at("knc")) << " | " << g4(g.at("kt_knc")) << " | " << g4(g.at("rt_rn"))
-       << " | " << g4(s.params.at("rn")) << " | ";
+    md << "| " << s.iteration << " | " << g4(s.params.at(n.knc)) << " | " << g4(n.kt_knc(s.params)) << " | "
+       << g4(n.rt_rn(s.params)) << " | " << g4(s.params.at(n.rn)) << " | ";
     if (s.measured.ok)
       md << g4(s.measured.E) << " | " << g4(s.measured.nu) << " | " << g4(s.measured.sigma_c) << " | " << g4(s.measured.sigma_t) << " |\n";
     else

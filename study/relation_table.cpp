@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "engine/core/error.hpp"
-#include "engine/laws/registry.hpp"
+#include "study/calibration_names.hpp"
 
 namespace demlab {
 namespace {
@@ -50,25 +50,8 @@ void least_squares(const std::vector<std::array<double, N>>& X, const std::vecto
 
 }  // namespace
 
-namespace {
-
-// The names the law gives to the five parameters the relations are written in.
-struct RelationNames {
-  std::string knc, knt, kt, rn, rt;
-};
-
-RelationNames relation_names(const std::string& law) {
-  const LawSchema& s = law_schema(law);
-  const char* why = "the calibration relations";
-  return {s.need_role(ParamRole::normal_stiffness, why).name, s.need_role(ParamRole::tension_stiffness, why).name,
-          s.need_role(ParamRole::shear_stiffness, why).name, s.need_role(ParamRole::tensile_strength, why).name,
-          s.need_role(ParamRole::shear_strength, why).name};
-}
-
-}  // namespace
-
 RelationTable load_relation_table(const std::string& path, double R, const std::string& law) {
-  const RelationNames names = relation_names(law);
+  const CalibrationNames names = calibration_names(law);
   std::ifstream in(path);
   if (!in) input_error("relation table '", path, "': cannot be read");
   std::string line;
@@ -137,7 +120,7 @@ FirstGuess first_guess(const RelationTable& t, const MaterialFile& m, const LawP
   if (!(e_k > 0) || !(s > 0))
     input_error("relation table '", t.path, "': the fitted E/K_nc (", e_k, ") or sigma_t R/R_n (", s,
                 ") is not positive at K_T/K_nc = ", std::exp(x), ", R_T/R_n = ", std::exp(y));
-  const RelationNames n = relation_names(m.law);
+  const CalibrationNames n = calibration_names(m.law);
   LawParams p = start;
   const double knc_knt = start.count(n.knc) && start.count(n.knt) ? start.at(n.knc) / start.at(n.knt) : 1.0;
   const double R = m.reference_radius;

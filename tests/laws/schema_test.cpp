@@ -16,6 +16,7 @@
 #include "engine/laws/registry.hpp"
 #include "engine/sim/simulation.hpp"
 #include "materials/material_file.hpp"
+#include "study/calibration_names.hpp"
 #include "study/micro_groups.hpp"
 #include "tests/support/dem_test_support.hpp"
 
@@ -116,6 +117,21 @@ TEST(LawSchema, UnknownRoleIsNamed) {
         }
       },
       InputError);
+}
+
+// Calibration works in roles: the CIMNE law names them, a law without them is
+// refused naming the missing role.
+TEST(LawSchema, CalibrationByRole) {
+  const CalibrationNames n = calibration_names("cimne_bonded");
+  EXPECT_EQ(n.knc + n.knt + n.kt + n.rn + n.rt, "kncknt" "kt" "rn" "rt");
+  EXPECT_DOUBLE_EQ(n.kt_knc({{"kt", 3.0}, {"knc", 4.0}}), 0.75);
+  try {
+    (void)calibration_names("hertz_mindlin");
+    ADD_FAILURE() << "hertz_mindlin has no stiffness roles";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("has no normal_stiffness parameter, which calibration needs"), std::string::npos)
+        << e.what();
+  }
 }
 
 // K_T = 0: a bonded pair pulled sideways by s carries no tangential force;
