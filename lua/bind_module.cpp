@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <type_traits>
+#include <utility>
 
 #include "engine/core/version.hpp"
 #include "engine/laws/registry.hpp"
@@ -102,6 +104,17 @@ int material(lua_State* L) {
   return 1;
 }
 
+// {[2] = a, [3] = b}: a value per dimension.
+template <class T>
+void push_per_dim(lua_State* L, T a, T b) {
+  lua_createtable(L, 0, 2);
+  for (const auto& [dim, v] : {std::pair{2, a}, std::pair{3, b}}) {
+    if constexpr (std::is_same_v<T, bool>) lua_pushboolean(L, v);
+    else lua_pushinteger(L, v);
+    lua_rawseti(L, -2, dim);
+  }
+}
+
 void push_schema(lua_State* L, const LawSchema& schema) {
   lua_createtable(L, 0, 6);
   lua_pushstring(L, schema.name);
@@ -110,11 +123,7 @@ void push_schema(lua_State* L, const LawSchema& schema) {
   lua_setfield(L, -2, "summary");
   lua_pushstring(L, describe(schema).c_str());
   lua_setfield(L, -2, "help");
-  lua_createtable(L, 0, 2);
-  lua_pushboolean(L, schema.dim2);
-  lua_rawseti(L, -2, 2);
-  lua_pushboolean(L, schema.dim3);
-  lua_rawseti(L, -2, 3);
+  push_per_dim(L, schema.dim2, schema.dim3);
   lua_setfield(L, -2, "dims");
   lua_createtable(L, static_cast<int>(schema.params.size()), 0);
   lua_createtable(L, 0, 8);  // roles: role name -> parameter name
@@ -135,11 +144,7 @@ void push_schema(lua_State* L, const LawSchema& schema) {
     str("kind", kind_name(p.kind));
     str("role", role_name(p.role));
     str("bounds", p.bounds.describe().c_str());
-    lua_createtable(L, 0, 2);
-    lua_pushinteger(L, p.radius_exponent_2d);
-    lua_rawseti(L, -2, 2);
-    lua_pushinteger(L, p.radius_exponent_3d);
-    lua_rawseti(L, -2, 3);
+    push_per_dim(L, p.radius_exponent_2d, p.radius_exponent_3d);
     lua_setfield(L, -2, "radius_exponent");
     if (!p.required()) num("default", p.default_value);
     if (!std::isnan(p.soft)) num("soft", p.soft);

@@ -15,7 +15,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <iterator>
 #include <vector>
 
 #include "engine/io/run_file.hpp"
@@ -90,20 +90,6 @@ TEST(LawPlugin, RunsAShippedProtocol) {
   EXPECT_LT(rec.number_attr("meta.qs_unbalanced_mean"), 0.05);
 }
 
-std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
-  std::ifstream in(p);
-  std::vector<std::vector<std::string>> rows;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) cells.push_back(c);
-    rows.push_back(cells);
-  }
-  return rows;
-}
-
 TEST(LawPlugin, SweepsItsOwnGroup) {
   const fs::path dir = scratch() / "sweep";
   fs::create_directories(dir);
@@ -117,7 +103,8 @@ TEST(LawPlugin, SweepsItsOwnGroup) {
   const auto [rc, out] = shell(with_plugin(std::string(DEMLAB_BINARY) + " sweep " + study.string() + " --out " +
                                            (dir / "out").string() + " --jobs 2"));
   ASSERT_EQ(rc, 0) << out;
-  const auto rows = read_csv(dir / "out" / "results.csv");
+  std::ifstream csv(dir / "out" / "results.csv");
+  const auto rows = test::csv_rows(std::string(std::istreambuf_iterator<char>(csv), {}));
   ASSERT_EQ(rows.size(), 3u) << "a header and two samples";
   const auto col = [&](const std::string& name) {
     for (size_t k = 0; k < rows[0].size(); ++k)

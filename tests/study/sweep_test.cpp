@@ -77,19 +77,7 @@ const std::string& reference_table() {
   return table;
 }
 
-std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::istringstream l(line);
-    std::string c;
-    while (std::getline(l, c, ',')) cells.push_back(c);
-    rows.push_back(cells);
-  }
-  return rows;
-}
+using test::csv_rows;
 
 TEST(Sweep, TableHasEverySampleWithAResult) {
   const auto rows = csv_rows(reference_table());

@@ -9,8 +9,10 @@
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <sstream>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "engine/io/run_file.hpp"
 
@@ -38,6 +40,21 @@ inline std::string small_run_file(const std::filesystem::path& path) {
   write_run_file(path.string(), rec);
   std::ifstream in(path, std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// A CSV text (no quoting, as demlab writes its tables) as rows of cells.
+inline std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::istringstream l(line);
+    std::string c;
+    while (std::getline(l, c, ',')) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  return rows;
 }
 
 // `bytes` with `count` bytes at random places set to random values.
