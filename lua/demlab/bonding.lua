@@ -157,11 +157,31 @@ function B.bond(spec, opts)
     util.say("bonding", "%d bonds at Gap_t = %.4g m (bond coordination %.3f)", made, report.bounds.gap_t,
       report.bond_coordination)
   end
+  B.warn_overlap(spec, report)
   demlab.meta("bonds_created", made)
   demlab.meta("bond_coordination", report.bond_coordination)
   if o.release then B.release_walls(spec) end
   spec.gap = report.bounds
   return report
+end
+
+-- Bonds are stress-free at their overlap, but with the monograph's law a
+-- bond that breaks while its pair still overlaps hands that overlap to the
+-- unbonded contact at once: K_nc × overlap pushes the pair apart. Warns when
+-- that push exceeds R_n, the force that breaks a bond (an imported packing
+-- can hold ten times that).
+function B.warn_overlap(spec, report)
+  local roles = materials.roles(spec.material)
+  local knc = roles.normal_stiffness and spec.micro[roles.normal_stiffness]
+  local rn = roles.tensile_strength and spec.micro[roles.tensile_strength]
+  local deepest = -math.min(report.gap_min or 0, 0)
+  if not (knc and rn and rn > 0 and deepest > 0) then return end
+  local ratio = knc * deepest / rn
+  if ratio > 1 then
+    util.say("bonding", "WARNING: bonded pairs overlap up to %.4g m; a bond breaking there pushes its pair apart " ..
+      "with K_nc x overlap = %.3g R_n at once (docs/contact-laws.md: the law can keep the bonding reference instead)",
+      deepest, ratio)
+  end
 end
 
 -- Moves every wall to touch the outermost particle surface (no overlap).

@@ -44,6 +44,11 @@ const LawSchema& cimne_bonded_schema() {
            ParamBounds{0.0, 0.999, false, false}},
           {"gap", "m", "bonding gap tolerance: pairs closer than this are bonded", K::length, R::bonding_gap, 1, 1, 0.0,
            kNonNegative},
+          {"release", "-",
+           "what the stored overlap of a pair bonded while overlapping does when its bond breaks: 0, the unbonded "
+           "contact takes it at once (K_nc x overlap, the monograph's law); 1, the contact keeps the bonding "
+           "reference and follows the pair apart, so the overlap is never released as a push",
+           K::ratio, R::none, 0, 0, 0.0, ParamBounds{0.0, 1.0, false, false}},
           {"range", "-",
            "interaction range: pairs with d <= range (r_i + r_j) are bonded too, stress-free at their distance "
            "then; 1: touching neighbours and the bonding gap only",
@@ -81,6 +86,10 @@ CimneBonded<D>::CimneBonded(const LawParams& params, double thickness) : params_
   xi_ = get("xi");
   gap_ = get("gap");
   range_ = get("range");
+  const double release = get("release");
+  if (release != 0.0 && release != 1.0)
+    input_error("contact law 'cimne_bonded': parameter 'release' = ", release, ", expected 0 or 1");
+  release_ = release == 1.0;
   kr_ = get("kr");
   mr_ = get("mr");
   moment_ = kr_ > 0.0;
@@ -178,12 +187,12 @@ inline double moment_energy(double bend, double twist, const BondSection& s) {
 // moment code at all, so kr = 0 costs nothing.
 template <int D>
 void CimneBonded<D>::compute(ContactBatch<D>& b) const {
-  if (moment_) compute_batch<true>(b);
-  else compute_batch<false>(b);
+  if (moment_) release_ ? compute_batch<true, true>(b) : compute_batch<true, false>(b);
+  else release_ ? compute_batch<false, true>(b) : compute_batch<false, false>(b);
 }
 
 template <int D>
-template <bool Moment>
+template <bool Moment, bool Release>
 void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
   constexpr int stride = Moment ? kHist + kMomentSize : kHist;
   using T = Dim<D>;
@@ -205,6 +214,8 @@ void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
       // its history line stays clean, with no write-back to memory.
       for (int c = 0; c < D; ++c)
         if (h[kFt + c] != 0.0) h[kFt + c] = 0.0;
+      if constexpr (Release)
+        if (h[kReference] != 0.0) h[kReference] = 0.0;  // apart: the reference has come back to touching
       b.emit_none(k);
     };
     const Vec d = p.x[j] - p.x[i];
@@ -286,6 +297,8 @@ void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
           mom = T::ang_zero();
         }
         ++(fail_n ? tally.broke_tension : tally.broke_shear);
+        if constexpr (Release)  // the gap at bonding, gap0 = 2(|r_c1| − r_i), as the overlap the contact starts from
+          h[kReference] = std::min(0.0, 2.0 * (Eigen::Map<const Vec>(h + kRc1).norm() - p.r[i]));
         h[kBeta] = 0.0;
         now_bonded = false;
         for (int c = 0; c < D; ++c) h[kFt + c] = fail_t ? ft[c] : 0.0;
@@ -303,7 +316,18 @@ void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
       arm_j = -(p.r[j] + half) * n;
       kn = knc_;
       half_inv_kn = half_inv_knc_;
-      fn = knc_ * gap;  // eq. 41–42: compression only
+      if constexpr (Release) {
+        // Overlap counted from the bonding reference; as the pair separates
+        // the reference follows it, back to touching (the plain law) at gap 0.
+        double ref = h[kReference];
+        if (gap > ref) {
+          ref = std::min(gap, 0.0);
+          h[kReference] = ref;
+        }
+        fn = knc_ * (gap - ref);
+      } else {
+        fn = knc_ * gap;  // eq. 41–42: compression only
+      }
       central = 0.0;
     }
     const Vec vr = (p.v[j] + T::cross(p.w[j], arm_j)) - (p.v[i] + T::cross(p.w[i], arm_i));  // eq. 50
@@ -416,8 +440,10 @@ int64_t CimneBonded<D>::count_bonds(const double* history, int n) const {
 // the force on i, changes sign.
 template <int D>
 void CimneBonded<D>::turn(double* h) const {
+  // An unbonded contact's reference overlap (release = 1) is the pair's, not one particle's.
+  const bool keep_reference = release_ && h[kBeta] == 0.0;
   for (int a = 0; a < D; ++a) {
-    std::swap(h[kRc1 + a], h[kRc2 + a]);
+    if (!keep_reference) std::swap(h[kRc1 + a], h[kRc2 + a]);
     h[kFt + a] = -h[kFt + a];
   }
   if (moment_)
@@ -468,7 +494,7 @@ void CimneBonded<D>::sample(const SampleBatch<D>& b) const {
     const Vec vt = vr - vr.dot(n) * n;
     const Eigen::Map<const Vec> ft(h + kFt);
     out.touching = true;
-    out.fn = -knc_ * gap;
+    out.fn = -knc_ * (release_ ? gap - h[kReference] : gap);  // as in compute()
     if (on_coulomb_limit(ft.norm(), mu_ * out.fn)) {
       out.slip_power = std::abs(ft.dot(vt));
       out.slip_speed = vt.norm();

@@ -57,9 +57,12 @@ class CimneBonded final : public ContactLaw<D> {
 
   static constexpr int kBeta = 0, kRc1 = 1, kRc2 = 1 + D, kFt = 1 + 2 * D, kHist = 1 + 3 * D;
   static constexpr int kMoment = kHist, kMomentSize = D == 2 ? 1 : 3;
+  // release = 1: once the bond is broken, r_c1's first slot holds the
+  // overlap the unbonded contact is measured from (<= 0; 0: touching).
+  static constexpr int kReference = kRc1;
 
  private:
-  template <bool Moment>
+  template <bool Moment, bool Release>
   void compute_batch(ContactBatch<D>& batch) const;
 
  private:
@@ -71,6 +74,7 @@ class CimneBonded final : public ContactLaw<D> {
   // division costs the force loop as much as a dozen multiplies).
   double half_inv_knc_, half_inv_knt_, half_inv_kt_;
   double mu_, xi_, gap_;   // friction coefficient, damping fraction, bonding gap tolerance [m]
+  bool release_ = false;   // keep the bonding reference after breakage (release = 1)
   double range_;           // interaction range factor (1: touching neighbours and the gap only)
   double kr_, mr_;         // moment-carrying bonds: stiffness and strength factors (kr = 0: none)
   bool moment_ = false;

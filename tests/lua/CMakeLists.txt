@@ -217,3 +217,10 @@ demlab_expect(run_cutting_unstable_heat_step lua 1
 demlab_expect(sandbox_sigterm_long_step lua 1 "interrupted \\(SIGTERM\\) after [0-9]+ of 1000000000 steps.*marked incomplete"
   "timeout|-s|TERM|--preserve-status|4|${BIN}|run|${SB}/long_step.lua|--out|${OUT}/sandbox_long_step.h5"
   "${CHECK_INCOMPLETE}long_step.h5|--set|file=${OUT}/sandbox_long_step.h5")
+
+# The warning after bonding when a breaking overlapped bond would push its
+# pair apart with more than R_n (lua/demlab/bonding.lua, warn_overlap): once
+# for 10 R_n, not for 0.1 R_n.
+demlab_expect(bonding_overlap_warning lua 0
+  "WARNING: bonded pairs overlap up to 1e-06 m; a bond breaking there pushes its pair apart with K_nc x overlap = 10 R_n at once[^\n]*\n\\[?checked"
+  "${BIN}|run|${HERE}/overlap_warning.lua|--out|${OUT}/overlap_warning.h5")
