@@ -81,7 +81,14 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
 
   columns = {"sample"};
   for (const Factor& f : study.factors) columns.push_back(f.name);
-  for (const ParamSpec& p : law.params) columns.push_back(p.name);  // the micro parameters of each sample
+  // The micro parameters of each sample, but for those varied raw: their factor column holds them.
+  std::vector<std::string> param_columns;
+  for (const ParamSpec& p : law.params) {
+    bool varied = false;
+    for (const Factor& f : study.factors) varied = varied || f.name == p.name;
+    if (!varied) param_columns.push_back(p.name);
+  }
+  for (const std::string& p : param_columns) columns.push_back(p);
   for (const StudyProtocol& p : study.protocols)
     for (const char* m : kMacro) columns.push_back(p.label + "." + m);
 
@@ -152,7 +159,7 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
     row.sample = k;
     row.values.push_back(k);
     for (double v : plan[k]) row.values.push_back(v);
-    for (const ParamSpec& p : law.params) row.values.push_back(params[k].count(p.name) ? params[k].at(p.name) : kNaN);
+    for (const std::string& p : param_columns) row.values.push_back(params[k].count(p) ? params[k].at(p) : kNaN);
     for (const StudyProtocol& p : study.protocols) {
       std::vector<double> m(std::size(kMacro), kNaN);
       m[0] = 0.0;

@@ -6,12 +6,13 @@
 //     law: the protocol library scales its parameters by the law's radius
 //     exponents (kn ∝ R⁰, rn ∝ R¹ in 2D: checked against the run file's mean
 //     radius), bonds and loads it;
-//   - a sweep varies the law's own group kn_r_rn, and the results table
-//     holds the law's parameters with rn = kn R / kn_r_rn per sample;
+//   - a sweep varies the law's own group kn_r_rn and its raw kn, and the
+//     results table holds the law's parameters with rn = kn R / kn_r_rn;
 //   - without the plugin the same material is refused, naming the known laws.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -98,7 +99,7 @@ TEST(LawPlugin, SweepsItsOwnGroup) {
                        << "  protocols = { compression = '" << DEMLAB_SOURCE_DIR
                        << "/tests_lab/uniaxial_compression_2d.lua' },\n"
                        << "  set = { n = 120, gap_t = 6e-4, gap_strict = false },\n"
-                       << "  vary = { kn_r_rn = {1500, 3000, log = true} },\n"
+                       << "  vary = { kn_r_rn = {1500, 3000, log = true}, kn = {2e10, 4e10} },\n"
                        << "  method = 'lhs', samples = 2, seed = 5,\n}\n";
   const auto [rc, out] = shell(with_plugin(std::string(DEMLAB_BINARY) + " sweep " + study.string() + " --out " +
                                            (dir / "out").string() + " --jobs 2"));
@@ -112,9 +113,11 @@ TEST(LawPlugin, SweepsItsOwnGroup) {
     ADD_FAILURE() << "no column " << name;
     return size_t{0};
   };
+  // kn is varied raw: one column, the factor's (a parameter column beside it would repeat the name)
+  for (const std::string& name : rows[0]) EXPECT_EQ(std::count(rows[0].begin(), rows[0].end(), name), 1) << name;
   for (size_t r = 1; r < rows.size(); ++r) {
     const double g = std::stod(rows[r][col("kn_r_rn")]), kn = std::stod(rows[r][col("kn")]);
-    EXPECT_DOUBLE_EQ(kn, kKn);
+    EXPECT_TRUE(kn >= 2e10 && kn <= 4e10) << kn;
     // the groups refer to the material's reference radius
     EXPECT_NEAR(std::stod(rows[r][col("rn")]), kn * kR0 / g, 1e-9 * kn * kR0 / g);
     EXPECT_EQ(rows[r][col("compression.ok")], "1") << "sample " << r;
