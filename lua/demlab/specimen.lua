@@ -88,6 +88,9 @@ function S.generate(opts)
     local v = micro[p.name]
     if p.soft and v then soft[p.name] = k_soft and p.soft * k_soft or v * o.soft_compaction end
   end
+  -- Compaction makes no bonds, so a moment spring would only shorten its
+  -- time step and change the packing: the copy has none.
+  if roles.moment_stiffness and micro[roles.moment_stiffness] then soft[roles.moment_stiffness] = 0 end
   local mat_compaction = materials.add(sim, o.material, micro, o.material.name .. "#compaction", soft)
   sim:add_particles{positions = positions, radii = radii, material = mat_compaction}
 

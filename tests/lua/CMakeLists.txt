@@ -224,3 +224,7 @@ demlab_expect(sandbox_sigterm_long_step lua 1 "interrupted \\(SIGTERM\\) after [
 demlab_expect(bonding_overlap_warning lua 0
   "WARNING: bonded pairs overlap up to 1e-06 m; a bond breaking there pushes its pair apart with K_nc x overlap = 10 R_n at once[^\n]*\n\\[?checked"
   "${BIN}|run|${HERE}/overlap_warning.lua|--out|${OUT}/overlap_warning.h5")
+
+# Moment-carrying bonds leave compaction alone: the same packing with and without kr.
+demlab_expect(compaction_moment_same_packing lua 0 "same packing: 120 particles"
+  "${BIN}|run|${HERE}/compaction_moment.lua|--out|${OUT}/compaction_moment.h5")
