@@ -42,6 +42,14 @@ TEST(StrengthModel, MomentBondGraniteMeetsItsDataSheet) {
   EXPECT_GT(sc / st, 15.0);
 }
 
+// concrete_c30_moment (σc/σt 13.1): its seed scatter is wide (σc sd 12.6 %),
+// so only the reach is checked on one seed: above 8, where the plain law's
+// concrete reaches 2.8.
+TEST(StrengthModel, MomentBondConcreteReachesItsRatio) {
+  const double sc = peak("compression", "concrete_c30_moment"), st = peak("tension", "concrete_c30_moment");
+  EXPECT_GT(sc / st, 8.0) << "sigma_c = " << sc << ", sigma_t = " << st;
+}
+
 TEST(StrengthModel, PlainLawStaysAtItsLimit) {
   const double sc = peak("compression", "granite_ldb"), st = peak("tension", "granite_ldb");
   EXPECT_LT(sc / st, 5.0) << "sigma_c = " << sc << ", sigma_t = " << st;
