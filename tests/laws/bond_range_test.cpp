@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "engine/sim/simulation.hpp"
+#include "tests/support/bond_pull.hpp"
 #include "tests/support/dem_test_support.hpp"
 
 namespace demlab {
@@ -36,19 +37,7 @@ void far_bond(double range, bool expect_bond) {
   if (!expect_bond) return;
   sim.step(10);
   EXPECT_EQ(sim.groups()[moving].force.norm(), 0.0) << "stress-free at its distance of bonding";
-  sim.set_group_velocity(moving, v * n0);
-  for (int n = 0; n < n_star + 3; ++n) {
-    sim.step();
-    const double f = -sim.groups()[moving].force.dot(n0);
-    if (n < n_star) {
-      ASSERT_EQ(sim.stats().bonds_intact, 1) << "broke early, at configuration " << n;
-      EXPECT_NEAR(f, knt * n * dt * v, 1e-9 * rn) << "configuration " << n;
-    } else {
-      ASSERT_EQ(sim.stats().bonds_intact, 0) << "still intact at configuration " << n;
-      EXPECT_EQ(f, 0.0);
-    }
-  }
-  EXPECT_EQ(sim.stats().broken_tension, 1);
+  test::expect_pull_to_break<D>(sim, moving, n0, knt, dt, v, n_star, rn, 3);
 }
 
 TEST(BondRange, FarPairBondedWithinTheRange2D) { far_bond<2>(1.35, true); }

@@ -12,6 +12,7 @@
 #include "engine/core/error.hpp"
 #include "engine/laws/registry.hpp"
 #include "engine/sim/simulation.hpp"
+#include "tests/support/bond_pull.hpp"
 
 namespace demlab {
 namespace {
@@ -71,19 +72,7 @@ void bonded_across_a_gap() {
   ASSERT_EQ(sim.create_bonds(1.01 * g0), 1);
   sim.step(10);
   EXPECT_EQ(sim.groups()[moving].force.norm(), 0.0) << "a bond made at a gap must be stress-free at rest";
-  sim.set_group_velocity(moving, v * n0);
-  for (int n = 0; n < n_star + 5; ++n) {
-    sim.step();  // configuration n of the pull
-    const double f = -sim.groups()[moving].force.dot(n0);
-    if (n < n_star) {
-      ASSERT_EQ(sim.stats().bonds_intact, 1) << "broke early, at configuration " << n;
-      EXPECT_NEAR(f, kn * n * dt * v, 1e-9 * rn) << "configuration " << n;
-    } else {
-      ASSERT_EQ(sim.stats().bonds_intact, 0) << "still intact at configuration " << n;
-      EXPECT_EQ(f, 0.0);  // apart: g0 + s > 0, no force
-    }
-  }
-  EXPECT_EQ(sim.stats().broken_tension, 1);
+  test::expect_pull_to_break<D>(sim, moving, n0, kn, dt, v, n_star, rn, 5);
 }
 
 TEST(LawPlugin, BondedAcrossAGap2D) { bonded_across_a_gap<2>(); }
