@@ -38,7 +38,7 @@ void check_before_work(const MaterialFile& m, const CalibrationOptions& o) {
 }
 
 void print_summary(const CalibrationResult& res) {
-  std::cerr << "\n";
+  std::cerr << "\n  model: " << res.model << " (" << res.model_reason << ")\n";
   for (const TargetResult& r : res.targets)
     std::cerr << "  " << r.key << ": target " << r.target << ", achieved " << r.mean << " ± " << r.sd
               << (r.within ? "  (within tolerance)" : "  (MISSED)") << "\n";
@@ -59,6 +59,7 @@ std::string missed_targets(const CalibrationResult& res) {
 
 int calibrate_main(int argc, char** argv, const CalibrateCommand& command) {
   std::string material = command.default_material;
+  std::string extension;
   CalibrationOptions o;
   CommandLine cl(command.name, command.usage);
   cl.add()("dim", po::value(&o.dim)->default_value(2), "2 or 3")(
@@ -76,12 +77,16 @@ int calibrate_main(int argc, char** argv, const CalibrateCommand& command) {
       "relations", po::value(&o.relation_table)->default_value("auto"),
       "first guess: 'auto' (the shipped materials/relations_<dim>d.csv, if any), a sweep's results.csv, "
       "or 'none' (the material's own parameters)")(
+      "extension", po::value(&extension)->default_value("auto"),
+      "the law's strength extension (moment-carrying bonds for cimne_bonded): 'auto' switches it on when the "
+      "target sigma_c/sigma_t is beyond the plain law's reach or the material sets it, 'on', 'off'")(
       "quiet,q", po::bool_switch(&o.quiet), "no iteration lines");
   cl.positional("material", &material);
   if (!cl.parse(argc, argv)) return kExitOk;
   for (auto [name, v] : {std::pair{"--tol-E", o.tol_E}, {"--tol-nu", o.tol_nu}, {"--tol-sigma", o.tol_sigma}})
     if (!(v > 0 && v < 1)) input_error(name, " = ", v, ", expected in (0, 1)");
   if (o.relation_table == "none") o.relation_table.clear();
+  o.extension = parse_extension_mode(extension);
   const MaterialFile m = load_material(material);
   check_before_work(m, o);
   const CalibrationResult res = calibrate(m, o);

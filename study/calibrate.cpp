@@ -22,6 +22,7 @@
 #include "study/calibration_names.hpp"
 #include "study/micro_groups.hpp"
 #include "study/relation_table.hpp"
+#include "study/strength_model.hpp"
 
 namespace demlab {
 namespace {
@@ -208,11 +209,13 @@ class Calibration {
     if (!o_.quiet) std::cerr << s << "\n";
   }
 
-  // The material's own parameters, or the shipped (or given) relation table's inversion of the targets.
+  // The model (plain law or its strength extension), then the material's own
+  // parameters or the shipped (or given) relation table's inversion of the targets.
   void first_guess() {
-    p_ = o_.dim == 3 ? material_.params_3d : material_.params;
+    choose_model();
     knc_knt_ = p_.at(n_.knc) / p_.at(n_.knt);
-    const std::string table_path = o_.relation_table == "auto" ? shipped_relation_table(o_.dim) : o_.relation_table;
+    const std::string table_path =
+        o_.relation_table == "auto" ? shipped_relation_table(o_.dim, model_extended_) : o_.relation_table;
     if (table_path.empty()) {
       res_.first_guess = material_.file.empty() ? "the material's parameters" : material_.file;
       return;
@@ -226,6 +229,25 @@ class Calibration {
     say("first guess from the relation table " + table_path + " (" + std::to_string(table.rows) + " samples): K_T/K_nc = " +
         fmt(guess.kt_knc) + (guess.clamped_kt ? " (at the table's edge)" : "") + ", R_T/R_n = " + fmt(guess.rt_rn) +
         (guess.clamped_rt ? " (at the table's edge)" : ""));
+  }
+
+  // The plain law's reach is read from the shipped plain relation table of
+  // the dimension, or of 2D when none ships for it.
+  void choose_model() {
+    PlainReach reach;
+    for (int dim : {o_.dim, 2}) {
+      reach.source = shipped_relation_table(dim);
+      if (reach.source.empty()) continue;
+      reach.ratio_max = load_relation_table(reach.source, material_.reference_radius, material_.law).ratio_max;
+      break;
+    }
+    const StrengthModel m = choose_strength_model(law_schema(material_.law), o_.dim == 3 ? material_.params_3d : material_.params,
+                                                  t_.sigma_c / t_.sigma_t, o_.extension, reach, o_.tol_sigma);
+    p_ = m.params;
+    model_extended_ = m.extended;
+    res_.model = m.name;
+    res_.model_reason = m.reason;
+    say("model: " + m.name + ": " + m.reason);
   }
 
   // Every target within its tolerance, except those found out of reach.
@@ -408,6 +430,7 @@ class Calibration {
   CalibrationResult res_;
   Runner runner_{material_, o_, {}};  // its folder is set with res_.report_dir
   LawParams p_;
+  bool model_extended_ = false;
   double knc_knt_ = 1.0;
   bool has_Et_ = false;
   Secant nu_search_{-0.08, true, {}};   // dν/d ln(K_T/K_nc): ν falls with K_T/K_nc (eq. 107)
@@ -425,6 +448,11 @@ CalibrationOptions check_calibration(const MaterialFile& material, const Calibra
     names = calibration_names(material.law);
   } catch (const InputError& e) {
     input_error("material '", material.name, "': ", e.what());
+  }
+  if (o.extension == ExtensionMode::on) {
+    bool any = false;
+    for (const ParamSpec& p : law_schema(material.law).params) any = any || p.is_extension();
+    if (!any) input_error("--extension on: contact law '", material.law, "' of material '", material.name, "' has no strength extension");
   }
   const MacroTargets& t = material.macro;
   need_positive(t.E, "E", material);

@@ -21,6 +21,7 @@
 
 #include "engine/laws/contact_law.hpp"
 #include "materials/material_file.hpp"
+#include "study/strength_model.hpp"
 
 namespace demlab {
 
@@ -40,6 +41,8 @@ struct CalibrationOptions {
   // ships, a results.csv path, or "" for the material file's own parameters.
   std::string relation_table = "auto";
   std::string demlab_exe;                   // the program that runs the tests; default: this one
+  // The law's strength extension: on when the targets need it (study/strength_model.hpp), or forced.
+  ExtensionMode extension = ExtensionMode::automatic;
 };
 
 struct Macro {
@@ -75,6 +78,7 @@ struct CalibrationResult {
   std::vector<std::string> messages;     // unreachable targets, budget spent, …
   std::string material_path, report_dir;
   std::string first_guess;               // where the first parameters came from (a relation table or the material)
+  std::string model, model_reason;       // the law's form calibrated (plain or extended) and why
 };
 
 // The check stage, before any work: InputError for targets that are missing

@@ -108,6 +108,8 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
   j["seeds"] = o.seeds;
   j["virtual_tests"] = res.virtual_tests;
   j["first_guess"] = res.first_guess;
+  j["model"] = res.model;
+  j["model_reason"] = res.model_reason;
   j["seconds"] = res.seconds;
   j["converged"] = res.converged;
   j["calibrated_material_file"] = res.material_path;
@@ -142,6 +144,7 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
   md << (res.converged ? "All targets were met within tolerance" : "**Not every target was met**") << " after "
      << res.steps.size() << " iterations; " << res.virtual_tests << " virtual tests in " << g4(res.seconds) << " s. "
      << "Calibrated material file: `" << fs::path(res.material_path).filename().string() << "`.\n\n";
+  md << "Model: " << res.model << " — " << res.model_reason << ". First guess: " << res.first_guess << ".\n\n";
   for (const auto& m : res.messages) md << "- " << m << "\n";
   md << "\n## Targets and achieved values (mean ± sd over " << res.final_runs.size() << " packing seeds)\n\n";
   md << "| property | target | achieved | error | tolerance | within |\n|---|---|---|---|---|---|\n";

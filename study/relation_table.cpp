@@ -35,17 +35,50 @@ double number(const std::string& s, const std::string& where) {
   input_error(where, ": '", s, "' is not a number");
 }
 
-// Least squares y ≈ X c (columns of X given), by column-pivoting QR.
-template <int N>
-void least_squares(const std::vector<std::array<double, N>>& X, const std::vector<double>& y, double* c) {
-  Eigen::MatrixXd A(X.size(), N);
+// Least squares y ≈ X c (rows of X given), by column-pivoting QR.
+std::vector<double> least_squares(const std::vector<std::vector<double>>& X, const std::vector<double>& y) {
+  const Eigen::Index n = static_cast<Eigen::Index>(X.front().size());
+  Eigen::MatrixXd A(X.size(), n);
   Eigen::VectorXd b(X.size());
   for (size_t i = 0; i < X.size(); ++i) {
-    for (int k = 0; k < N; ++k) A(i, k) = X[i][k];
+    for (Eigen::Index k = 0; k < n; ++k) A(i, k) = X[i][k];
     b(i) = y[i];
   }
   const Eigen::VectorXd s = A.colPivHouseholderQr().solve(b);
-  for (int k = 0; k < N; ++k) c[k] = s(k);
+  return std::vector<double>(s.data(), s.data() + n);
+}
+
+// The law's extension parameters the table has a column for.
+std::vector<std::string> extension_columns(const LawSchema& schema, const std::map<std::string, size_t>& col) {
+  std::vector<std::string> out;
+  for (const ParamSpec& p : schema.params)
+    if (p.is_extension() && col.count(p.name)) out.push_back(p.name);
+  return out;
+}
+
+// Keeps the extension columns the rows vary over positive values (a column
+// at one value, or with the extension off somewhere, is no regressor).
+void keep_varied_extensions(std::vector<std::string>& ext, std::vector<std::vector<double>>& ln_ext) {
+  for (size_t k = ext.size(); k-- > 0;) {
+    double lo = INFINITY, hi = -INFINITY;
+    bool finite = true;
+    for (const auto& row : ln_ext) {
+      finite = finite && std::isfinite(row[k]);
+      lo = std::min(lo, row[k]), hi = std::max(hi, row[k]);
+    }
+    if (finite && hi - lo > 1e-9) continue;
+    ext.erase(ext.begin() + static_cast<std::ptrdiff_t>(k));
+    for (auto& row : ln_ext) row.erase(row.begin() + static_cast<std::ptrdiff_t>(k));
+  }
+}
+
+// The value of the fitted relation coef · (fixed terms, then ln of each extension value).
+double relation(const std::vector<double>& coef, std::initializer_list<double> terms, const std::vector<double>& ln_ext) {
+  double v = 0.0;
+  size_t k = 0;
+  for (double t : terms) v += coef[k++] * t;
+  for (double e : ln_ext) v += coef[k++] * e;
+  return v;
 }
 
 }  // namespace
@@ -67,8 +100,9 @@ RelationTable load_relation_table(const std::string& path, double R, const std::
   RelationTable t;
   t.path = path;
   t.reference_radius = R;
-  std::vector<std::array<double, 2>> X1;
-  std::vector<std::array<double, 3>> X2;
+  std::vector<std::string> ext = extension_columns(law_schema(law), col);
+  std::vector<std::vector<double>> X1, X2;
+  std::vector<std::vector<double>> ln_ext;  // per row
   std::vector<double> nu, e_k, ratio, strength;
   int line_no = 1;
   while (std::getline(in, line)) {
@@ -83,9 +117,13 @@ RelationTable load_relation_table(const std::string& path, double R, const std::
     const double E = v("compression.E"), n = v("compression.nu"), sc = std::abs(v("compression.peak")),
                  st = std::abs(v("tension.peak"));
     if (!(knc > 0 && kt > 0 && rn > 0 && rt > 0 && E > 0 && sc > 0 && st > 0 && std::isfinite(n))) continue;
+    std::vector<double> e;
+    for (const std::string& name : ext) e.push_back(std::log(v(name)));
     const double x = std::log(kt / knc), y = std::log(rt / rn);
     X1.push_back({1.0, x});
     X2.push_back({1.0, y, x});
+    ln_ext.push_back(e);
+    t.ratio_max = std::max(t.ratio_max, sc / st);
     nu.push_back(n);
     e_k.push_back(E / knc);
     ratio.push_back(std::log(sc / st));
@@ -96,10 +134,16 @@ RelationTable load_relation_table(const std::string& path, double R, const std::
     ++t.rows;
   }
   if (t.rows < 6) input_error("relation table '", path, "': ", t.rows, " rows with both tests' results, expected >= 6");
-  least_squares<2>(X1, nu, t.a);
-  least_squares<2>(X1, e_k, t.b);
-  least_squares<3>(X2, ratio, t.c);
-  least_squares<3>(X2, strength, t.d);
+  keep_varied_extensions(ext, ln_ext);
+  for (int i = 0; i < t.rows; ++i) {
+    X1[i].insert(X1[i].end(), ln_ext[i].begin(), ln_ext[i].end());
+    X2[i].insert(X2[i].end(), ln_ext[i].begin(), ln_ext[i].end());
+  }
+  t.extension = ext;
+  t.a = least_squares(X1, nu);
+  t.b = least_squares(X1, e_k);
+  t.c = least_squares(X2, ratio);
+  t.d = least_squares(X2, strength);
   if (!(t.a[1] < 0) || !(t.c[1] != 0))
     input_error("relation table '", path, "': the fitted relations cannot be inverted (dν/dln(K_T/K_nc) = ", t.a[1],
                 ", dln(σc/σt)/dln(R_T/R_n) = ", t.c[1], ")");
@@ -109,14 +153,22 @@ RelationTable load_relation_table(const std::string& path, double R, const std::
 FirstGuess first_guess(const RelationTable& t, const MaterialFile& m, const LawParams& start) {
   const MacroTargets& g = m.macro;
   FirstGuess out;
-  double x = (g.nu - t.a[0]) / t.a[1];
+  std::vector<double> e;
+  for (const std::string& name : t.extension) {
+    const auto it = start.find(name);
+    if (it == start.end() || !(it->second > 0))
+      input_error("relation table '", t.path, "' was swept over '", name, "'; the first guess needs it > 0, got ",
+                  it == start.end() ? std::string("none") : std::to_string(it->second));
+    e.push_back(std::log(it->second));
+  }
+  double x = (g.nu - relation(t.a, {1.0, 0.0}, e)) / t.a[1];
   out.clamped_kt = x < t.x_lo || x > t.x_hi;
   x = std::clamp(x, t.x_lo, t.x_hi);
-  const double e_k = t.b[0] + t.b[1] * x;
-  double y = (std::log(g.sigma_c / g.sigma_t) - t.c[0] - t.c[2] * x) / t.c[1];
+  const double e_k = relation(t.b, {1.0, x}, e);
+  double y = (std::log(g.sigma_c / g.sigma_t) - relation(t.c, {1.0, 0.0, x}, e)) / t.c[1];
   out.clamped_rt = y < t.y_lo || y > t.y_hi;
   y = std::clamp(y, t.y_lo, t.y_hi);
-  const double s = t.d[0] + t.d[1] * y + t.d[2] * x;
+  const double s = relation(t.d, {1.0, y, x}, e);
   if (!(e_k > 0) || !(s > 0))
     input_error("relation table '", t.path, "': the fitted E/K_nc (", e_k, ") or sigma_t R/R_n (", s,
                 ") is not positive at K_T/K_nc = ", std::exp(x), ", R_T/R_n = ", std::exp(y));
@@ -135,11 +187,13 @@ FirstGuess first_guess(const RelationTable& t, const MaterialFile& m, const LawP
   return out;
 }
 
-std::string shipped_relation_table(int dim) {
+std::string shipped_relation_table(int dim, bool extended) {
 #ifdef DEMLAB_SOURCE_DIR
-  const fs::path p = fs::path(DEMLAB_SOURCE_DIR) / "materials" / ("relations_" + std::to_string(dim) + "d.csv");
+  const std::string stem = extended ? "relations_moment_" : "relations_";
+  const fs::path p = fs::path(DEMLAB_SOURCE_DIR) / "materials" / (stem + std::to_string(dim) + "d.csv");
   if (fs::exists(p)) return p.string();
 #endif
+  (void)dim, (void)extended;
   return "";
 }
 

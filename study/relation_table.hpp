@@ -11,6 +11,11 @@
 // inverted in that order for the targets: x from ν, K_nc from E, y from
 // σc/σt, R_n from σt. x and y are clamped to the range the table covers, so
 // the guess never extrapolates; K_nc/K_nt is kept from the material.
+//
+// A table of a sweep that also varied the law's strength extension (e.g.
+// materials/relations_moment_2d.csv over kr and mr) adds one term e_k ln(p_k)
+// per extension parameter p_k to each of the four relations; the guess is
+// then made at the extension values of the starting parameters.
 #include <string>
 #include <vector>
 
@@ -22,9 +27,12 @@ namespace demlab {
 struct RelationTable {
   std::string path;
   int rows = 0;                      // rows used (both tests ok)
-  double a[2], b[2], c[3], d[3];     // coefficients, as above
-  double x_lo, x_hi, y_lo, y_hi;     // ranges of x and y over the rows used
-  double reference_radius = 0.0;     // R of the table's material [m]
+  // Coefficients as above, each followed by one per extension parameter.
+  std::vector<double> a, b, c, d;
+  std::vector<std::string> extension;  // the extension parameters the table varies, in coefficient order
+  double x_lo, x_hi, y_lo, y_hi;       // ranges of x and y over the rows used
+  double ratio_max = 0.0;              // the largest σc/σt of the rows used
+  double reference_radius = 0.0;       // R of the table's material [m]
 };
 
 // Reads and fits a results.csv of a sweep of `law`, whose columns bear the
@@ -40,10 +48,14 @@ struct FirstGuess {
 };
 
 // The first guess for the material's targets, from `start`'s other
-// parameters (knc/knt ratio, mu, xi, ...), at the material's reference radius.
+// parameters (knc/knt ratio, mu, xi, the extension's values), at the
+// material's reference radius. InputError when the table varies an extension
+// parameter that `start` lacks or has at a value ≤ 0.
 FirstGuess first_guess(const RelationTable& t, const MaterialFile& m, const LawParams& start);
 
-// materials/relations_<dim>d.csv beside the other shipped materials, or "" if none ships.
-std::string shipped_relation_table(int dim);
+// materials/relations_<dim>d.csv beside the other shipped materials (with
+// extended: relations_moment_<dim>d.csv, the sweep with the moment-carrying
+// bonds on), or "" if none ships.
+std::string shipped_relation_table(int dim, bool extended = false);
 
 }  // namespace demlab

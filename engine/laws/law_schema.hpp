@@ -70,6 +70,12 @@ struct ParamSpec {
   // In the softened copy of the law that dynamic compaction uses, this
   // stiffness is set to soft × the compaction stiffness; NaN: kept as is.
   double soft = std::numeric_limits<double>::quiet_NaN();
+  // A strength extension (off at its default, the plain law then): the value
+  // `demlab calibrate` switches it on with when the targets ask for a
+  // σc/σt beyond the plain law's reach; NaN: not an extension.
+  double extension_on = std::numeric_limits<double>::quiet_NaN();
+
+  bool is_extension() const { return !std::isnan(extension_on); }
 
   bool required() const { return std::isnan(default_value); }
   int radius_exponent(int dim) const { return dim == 2 ? radius_exponent_2d : radius_exponent_3d; }

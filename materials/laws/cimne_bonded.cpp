@@ -13,6 +13,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr ParamBounds kPositive{0.0, kInf, true, false};
 constexpr ParamBounds kNonNegative{0.0, kInf, false, false};
+constexpr double kKeep = std::numeric_limits<double>::quiet_NaN();  // ParamSpec::soft: not softened in compaction
 constexpr const char* kStiffnessUnit = "N/m^2 per unit thickness (2D), N/m (3D)";
 constexpr const char* kStrengthUnit = "N/m per unit thickness (2D), N (3D)";
 
@@ -54,14 +55,16 @@ const LawSchema& cimne_bonded_schema() {
            "then; 1: touching neighbours and the bonding gap only",
            K::ratio, R::bonding_range, 0, 0, 1.0, ParamBounds{1.0, 3.0, false, false}},
           // The moment-carrying bond (docs/contact-laws.md): off at 0, and the law is then the plain one.
+          // Switched on for calibration at kr = 1, mr = 10: the pair with which granite and concrete
+          // met all four targets in 2D (bench/RESULTS.md); σc/σt is then steered by R_T/R_n.
           {"kr", "-",
            "moment-carrying bond: bending stiffness K_nt I/A and twisting stiffness K_T J/A (3D) of a bond section of "
            "radius min(r_i, r_j), times kr; 0: no moments",
-           K::ratio, R::moment_stiffness, 0, 0, 0.0, kNonNegative},
+           K::ratio, R::moment_stiffness, 0, 0, 0.0, kNonNegative, kKeep, 1.0},
           {"mr", "-",
            "moment strength: a bond breaks in tension when F_n + |M_b| A r_c/(mr I) > R_n and in shear when "
            "|F_T| + |M_t| A r_c/(mr J) > R_T (3D); 1: the beam section's",
-           K::ratio, R::moment_strength, 0, 0, 1.0, kPositive},
+           K::ratio, R::moment_strength, 0, 0, 1.0, kPositive, kKeep, 10.0},
       },
       {
           {"kt_knc", "K_T/K_nc, which mostly sets nu", "kt", "knc", 0, "kt"},

@@ -127,7 +127,11 @@ TEST(Calibrate, UnreachablePoissonRatioIsNamed) {
   target.macro = {3e10, -0.3, 3e7, 5e6, NAN};
   CalibrationOptions o = small_options(dir);
   o.max_tests = 24;
+  // The plain law's reach in ν. (σc/σt = 6 would switch the moment-carrying
+  // bonds on, and with them ν went down to −0.13 at K_T/K_nc = 10: measured.)
+  o.extension = ExtensionMode::off;
   const CalibrationResult res = calibrate(target, o);
+  EXPECT_EQ(res.model, "plain law");
   EXPECT_FALSE(res.converged);
   std::string all;
   for (const auto& m : res.messages) all += m + "\n";

@@ -1,0 +1,41 @@
+#pragma once
+// Which form of the material's law a calibration uses: the plain law, or the
+// law with its strength extension switched on (the schema's parameters that
+// have an extension_on value, e.g. cimne_bonded's moment-carrying bonds), and
+// why. Bonded discs and spheres with the plain law reach σc/σt of about 3-4
+// (the monograph's §4.6), real rocks 8-25: a target beyond what the plain
+// law's relation table reaches switches the extension on.
+#include <string>
+
+#include "engine/laws/contact_law.hpp"
+#include "engine/laws/law_schema.hpp"
+
+namespace demlab {
+
+enum class ExtensionMode { automatic, on, off };
+
+// "auto", "on", "off"; InputError naming --extension otherwise.
+ExtensionMode parse_extension_mode(const std::string& s);
+
+struct StrengthModel {
+  bool extended = false;
+  LawParams params;  // the starting parameters, with the extension's values when it is on, its defaults when off
+  std::string name;    // "plain law" or "strength extension on (kr = 1, mr = 10)"
+  std::string reason;  // one sentence, for the terminal and the report
+};
+
+// What the plain law is known to reach, from a relation table of a plain sweep.
+struct PlainReach {
+  double ratio_max = 0.0;  // the largest σc/σt of the table (0: unknown)
+  std::string source;      // the table's path
+};
+
+// The choice for a target σc/σt. In automatic mode the extension goes on
+// when the material's parameters already switch it on (a value other than
+// its default), or when the target exceeds the plain reach by more than
+// tol_sigma; it stays off when the law has none or no reach is known.
+// InputError for mode `on` with a law that has no extension.
+StrengthModel choose_strength_model(const LawSchema& schema, const LawParams& start, double target_ratio,
+                                    ExtensionMode mode, const PlainReach& reach, double tol_sigma);
+
+}  // namespace demlab
