@@ -113,16 +113,20 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
   j["seconds"] = res.seconds;
   j["converged"] = res.converged;
   j["calibrated_material_file"] = res.material_path;
-  auto& targets = j["targets"] = nlohmann::ordered_json::object();
-  auto& achieved = j["achieved"] = nlohmann::ordered_json::object();
-  auto& errors = j["relative_errors"] = nlohmann::ordered_json::object();
-  auto& within = j["within_tolerance"] = nlohmann::ordered_json::object();
+  // Filled apart and then moved in: an ordered_json is a vector of its keys,
+  // so a reference to one member dangles once the next is added.
+  nlohmann::ordered_json targets = nlohmann::ordered_json::object(), achieved = targets, errors = targets,
+                         within = targets;
   for (const TargetResult& r : res.targets) {
     targets[r.key] = r.target;
     achieved[r.key] = {{"mean", r.mean}, {"sd", r.sd}};
     errors[r.key] = r.key == "nu" ? r.error / r.target : r.error;
     within[r.key] = r.within;
   }
+  j["targets"] = std::move(targets);
+  j["achieved"] = std::move(achieved);
+  j["relative_errors"] = std::move(errors);
+  j["within_tolerance"] = std::move(within);
   j["absolute_error_nu"] = res.targets.size() > 1 ? res.targets[1].error : NAN;
   j["tolerances"] = {{"E", o.tol_E}, {"nu_absolute", o.tol_nu}, {"sigma", o.tol_sigma}};
   const LawParams& p = o.dim == 3 ? res.calibrated.params_3d : res.calibrated.params;
