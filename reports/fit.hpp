@@ -63,6 +63,11 @@ Fit fit_two_regime(const std::vector<double>& x, const std::vector<double>& y);
 // better" margin) and its plateau is flatter than the rise before it.
 Fit fit_linear_or_two_regime(const std::vector<double>& x, const std::vector<double>& y);
 
+// Spearman's rank correlation of x and y (ties take their mean rank): +1 when
+// y rises with x monotonically, −1 when it falls, near 0 when it does not
+// follow x. NaN for fewer than 3 points or a constant x or y.
+double spearman_rho(const std::vector<double>& x, const std::vector<double>& y);
+
 // The usual model name for a summary file: "linear", "polynomial", ...
 const char* model_name(FitModel model);
 

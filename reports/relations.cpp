@@ -200,6 +200,87 @@ RunGroups groups_of(const RunProperties& r) {
   return g;
 }
 
+namespace {
+
+// The pairs' groups that vary, and the extension parameters among them.
+struct VariedGroup {
+  std::string name;
+  bool extension;
+  double (*of)(const Ctx&);  // nullptr for an extension parameter (read by name)
+};
+
+double extension_value(const Ctx& k, const std::string& name) {
+  auto it = k.c->params.find(name);
+  return it == k.c->params.end() ? kNaN : it->second;
+}
+
+std::vector<VariedGroup> varied_groups(const std::vector<Ctx>& pairs) {
+  std::vector<VariedGroup> all = {{"K_T/K_nc", false, [](const Ctx& k) { return k.gc.kt_kn; }},
+                                  {"R_T/R_n", false, [](const Ctx& k) { return k.gc.rt_rn; }},
+                                  {"K_nc R/R_n", false, [](const Ctx& k) { return k.gc.kn_r_rn; }},
+                                  {"K_nc/K_nt", false, [](const Ctx& k) { return k.gc.knc_knt; }}};
+  if (pairs.empty()) return {};
+  for (const LawInfo& row : law_registry().rows())
+    if (row.name() == pairs.front().c->law)
+      for (const ParamSpec& p : row.schema->params)
+        if (p.is_extension()) all.push_back({p.name, true, nullptr});
+  std::vector<VariedGroup> out;
+  for (const VariedGroup& g : all) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (const Ctx& k : pairs) {
+      const double v = g.of ? g.of(k) : extension_value(k, g.name);
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    }
+    if (hi > lo && hi - lo > 1e-9 * std::max(std::abs(hi), std::abs(lo))) out.push_back(g);
+  }
+  return out;
+}
+
+struct Output {
+  const char* name;     // for the influence table
+  const char* id;       // relation id stem
+  const char* label;    // axis label, enhanced text
+  const char* test;
+  double (*of)(const Ctx&);
+};
+
+const Output kOutputs[] = {
+    {"σc/σt", "sc_st", "σ_c/σ_t [-]", "pair", [](const Ctx& k) { return sc(k) / st(k); }},
+    {"E/K_nc", "E_Kn", "E/K_{nc} (2D), E R/K_{nc} (3D) [-]", "compression", [](const Ctx& k) { return k.gc.stiffness; }},
+    {"ν", "nu", "Poisson ratio ν [-]", "compression", nuc},
+    {"σt R/R_n", "strength", "σ_t R/R_n (2D), σ_t R^2/R_n (3D) [-]", "tension", St},
+};
+
+// The influence table over every varied group, and one scatter figure of
+// each output against each varied extension parameter.
+void add_influence(RelationStudy& s, const std::vector<Ctx>& pairs) {
+  if (pairs.size() < 3) return;
+  for (const VariedGroup& g : varied_groups(pairs)) {
+    for (const Output& o : kOutputs) {
+      Relation rel;
+      for (const Ctx& k : pairs) {
+        const double x = g.of ? g.of(k) : extension_value(k, g.name), y = o.of(k);
+        if (!std::isfinite(x) || !std::isfinite(y)) continue;
+        rel.x.push_back(x);
+        rel.y.push_back(y);
+        rel.sources.push_back(k.c->source + " + " + k.t->source);
+      }
+      s.influence.push_back({g.name, o.name, spearman_rho(rel.x, rel.y), rel.x.size()});
+      if (!g.extension || rel.x.empty()) continue;
+      rel.id = cat(o.id, "_vs_", g.name, ".", o.test);
+      rel.test = o.test;
+      rel.x_label = g.name + " [-]";
+      rel.y_label = o.label;
+      rel.title = cat(o.name, " against the extension parameter ", g.name, " (compression/tension pairs)");
+      rel.logx = true;
+      rel.skipped = "scatter over a sweep that varies other groups too: no model fitted; Spearman ρ in the influence table";
+      s.relations.push_back(std::move(rel));
+    }
+  }
+}
+
+}  // namespace
+
 RelationStudy study_relations(const std::vector<RunProperties>& all) {
   RelationStudy s;
   std::vector<const RunProperties*> runs;
@@ -341,6 +422,7 @@ RelationStudy study_relations(const std::vector<RunProperties>& all) {
     summarise_errors(a);
     s.analytic.push_back(std::move(a));
   }
+  add_influence(s, pairs);
   return s;
 }
 

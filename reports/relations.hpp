@@ -66,6 +66,20 @@ struct Relation {
   Fit fit;
   std::string skipped;  // why there is no fit (too few points, x constant, ...)
   std::vector<Overlay> overlays;
+  bool logx = false;    // drawn on a logarithmic x axis (a group swept over decades)
+};
+
+// How closely each output of the compression/tension pairs follows each
+// micro group that varies over the set, by Spearman's rank correlation ρ. A
+// sweep that varies several groups at once (a Latin hypercube) reads here
+// which group drives σc/σt, E/K_nc, ν and σt R/R_n. The groups are the
+// law's ratio groups and its strength-extension parameters (the schema's
+// extension_on ones, e.g. kr, mr), each drawn against the four outputs.
+struct GroupInfluence {
+  std::string group;   // "K_T/K_nc", "R_T/R_n", "K_nc R/R_n", "K_nc/K_nt", or an extension parameter's name
+  std::string output;  // "σc/σt", "E/K_nc", "ν", "σt R/R_n"
+  double rho = 0.0;
+  std::size_t n = 0;
 };
 
 struct AnalyticCheck {
@@ -85,6 +99,7 @@ struct RelationStudy {
   std::size_t compression_runs = 0, tension_runs = 0, pairs = 0;
   std::vector<Relation> relations;
   std::vector<AnalyticCheck> analytic;
+  std::vector<GroupInfluence> influence;  // empty when fewer than 3 pairs or no group varies
   std::vector<std::string> notes;  // left-out runs (other dimension), unpaired runs
 };
 

@@ -135,8 +135,33 @@ nlohmann::json study_json(const RelationStudy& s) {
     an["eq" + a.eq] = e;
   }
   j["analytic"] = an;
+  nlohmann::json inf = nlohmann::json::array();
+  for (const GroupInfluence& g : s.influence)
+    inf.push_back({{"group", g.group}, {"output", g.output}, {"spearman_rho", jnum(g.rho)}, {"n", g.n}});
+  j["influence"] = inf;
   j["notes"] = s.notes;
   return j;
+}
+
+std::string md_influence_table(const std::vector<GroupInfluence>& influence) {
+  std::vector<std::string> groups, outputs;
+  auto add = [](std::vector<std::string>& v, const std::string& s) {
+    if (std::find(v.begin(), v.end(), s) == v.end()) v.push_back(s);
+  };
+  for (const GroupInfluence& g : influence) add(groups, g.group), add(outputs, g.output);
+  std::string t = "| group |";
+  for (const std::string& o : outputs) t += " " + o + " |";
+  t += "\n|---|";
+  for (std::size_t k = 0; k < outputs.size(); ++k) t += "---|";
+  t += "\n";
+  for (const std::string& g : groups) {
+    t += "| " + g + " |";
+    for (const std::string& o : outputs)
+      for (const GroupInfluence& e : influence)
+        if (e.group == g && e.output == o) t += " " + (std::isfinite(e.rho) ? num(e.rho, 2) : std::string("–")) + " |";
+    t += "\n";
+  }
+  return t;
 }
 
 nlohmann::json skipped_json(const std::vector<SkippedRun>& skipped) {
@@ -288,6 +313,7 @@ Figure relation_figure(const std::string& name, const Relation& rel, int w, int 
   f.key = "top right";
   f.width = w;
   f.height = h;
+  f.logx = rel.logx;
   f.series.push_back({"simulated", rel.x, rel.y, "points pt 7 ps 1.2 lc rgb '#1f77b4'"});
   if (rel.fitted) {
     const double lo = *std::min_element(rel.x.begin(), rel.x.end()), hi = *std::max_element(rel.x.begin(), rel.x.end());

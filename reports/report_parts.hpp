@@ -48,6 +48,8 @@ std::string relation_file_name(const std::string& id);
 std::string md_runs_table(const std::vector<RunProperties>& runs);
 std::string md_fits_table(const std::vector<Relation>& relations);
 std::string md_analytic_table(const std::vector<AnalyticCheck>& checks);
+// Spearman ρ of each output (columns) against each varied group (rows).
+std::string md_influence_table(const std::vector<GroupInfluence>& influence);
 std::string md_skipped(const std::vector<SkippedRun>& skipped);
 std::string md_figure(const std::string& png, const std::string& caption);
 

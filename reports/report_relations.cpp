@@ -74,6 +74,14 @@ ReportResult write_relations_report(const ReportRequest& req) {
   md += "Simulated side first; error = |analytic − simulated| / |simulated|. Relations marked (ν → 0) are the limit forms "
         "the monograph derives for a vanishing Poisson ratio; eq. 104 leaves the scalar a_o open, so it is fitted here.\n\n";
   md += md_analytic_table(study.analytic) + "\n";
+  if (!study.influence.empty()) {
+    md += cat("## Which group drives which output\n\nSpearman's rank correlation ρ over the ", study.pairs,
+              " compression/tension pairs of each output (columns) with each micro group that varies over the set (rows): "
+              "±1 a monotone rise or fall, near 0 no trend. With several groups varied at once (a Latin hypercube) the "
+              "largest |ρ| in a column names the group that drives that output; strength-extension parameters are "
+              "also drawn against every output below.\n\n");
+    md += md_influence_table(study.influence) + "\n";
+  }
   if (!study.notes.empty()) {
     md += "## Notes\n\n";
     for (const std::string& n : study.notes) md += "- " + n + "\n";

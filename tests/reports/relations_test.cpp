@@ -122,5 +122,50 @@ TEST(Relations, GroupsAreDimensionAware) {
   EXPECT_DOUBLE_EQ(groups_of(t).stiffness, 1.0);       // E/K_nt with K_nt = 0.8e10
 }
 
+// A sweep over kr and R_T/R_n at once, built so that σc/σt rises with kr
+// exactly and does not follow R_T/R_n at all, and ν falls with kr: the
+// influence table must say so with Spearman ρ of +1, −1 and 0 (worked out
+// by hand for the R_T/R_n ranks below), and each output gets a log-scale
+// scatter against kr.
+TEST(Relations, InfluenceNamesTheGroupThatDrivesEachOutput) {
+  const double kr[] = {0.1, 0.3, 1.0, 3.0, 10.0};
+  const double rt[] = {3e4, 1e5, 5e4, 2e4, 4e4};  // ranks 1 4 3 0 2 against kr's 0 1 2 3 4
+  std::vector<RunProperties> runs;
+  for (int i = 0; i < 5; ++i) {
+    RunProperties c = run(TestKind::compression, 3e9, 0.3 - 0.02 * i, 5e9, 1e7 * (2 + i), rt[i]);
+    RunProperties t = run(TestKind::tension, 3e9, 0.2, 5e9, 1e6, rt[i]);
+    for (RunProperties* r : {&c, &t}) r->params["kr"] = kr[i], r->params["mr"] = 10.0, r->source += cat("_kr", kr[i]);
+    runs.push_back(c);
+    runs.push_back(t);
+  }
+  const RelationStudy s = study_relations(runs);
+  ASSERT_EQ(s.pairs, 5u);
+  auto rho = [&](const std::string& g, const std::string& o) {
+    for (const GroupInfluence& e : s.influence)
+      if (e.group == g && e.output == o) return e.rho;
+    throw std::runtime_error("no influence " + g + " on " + o);
+  };
+  EXPECT_NEAR(rho("kr", "σc/σt"), 1.0, 1e-12);
+  EXPECT_NEAR(rho("kr", "ν"), -1.0, 1e-12);
+  // Σd² over the rank differences (1,3,1,−3,−2) = 24: ρ = 1 − 6·24/(5·24) = −0.2.
+  EXPECT_NEAR(rho("R_T/R_n", "σc/σt"), -0.2, 1e-12);
+  EXPECT_THROW(rho("mr", "σc/σt"), std::runtime_error);  // mr does not vary: not a group of this set
+  EXPECT_THROW(rho("K_T/K_nc", "σc/σt"), std::runtime_error);
+  const Relation& r = find(s, "sc_st_vs_kr.pair");
+  EXPECT_TRUE(r.logx);
+  EXPECT_FALSE(r.fitted);
+  EXPECT_EQ(r.x.size(), 5u);
+  EXPECT_NEAR(r.y.back(), 6e7 / 1e6, 1e-9);
+}
+
+TEST(Relations, SpearmanByHand) {
+  EXPECT_NEAR(spearman_rho({1, 2, 3, 4, 5}, {1, 4, 9, 16, 25}), 1.0, 1e-15);
+  EXPECT_NEAR(spearman_rho({1, 2, 3, 4, 5}, {2, 1, 4, 3, 5}), 0.8, 1e-12);  // 1 − 6·4/(5·24)
+  // Ties take the mean rank: y ranks (0.5, 0.5, 2), x ranks (0, 1, 2): Pearson of those = √3/2.
+  EXPECT_NEAR(spearman_rho({1, 2, 3}, {7, 7, 9}), std::sqrt(3.0) / 2.0, 1e-12);
+  EXPECT_TRUE(std::isnan(spearman_rho({1, 2}, {1, 2})));
+  EXPECT_TRUE(std::isnan(spearman_rho({1, 1, 1}, {1, 2, 3})));
+}
+
 }  // namespace
 }  // namespace demlab
