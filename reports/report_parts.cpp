@@ -68,6 +68,9 @@ nlohmann::json run_json(const RunProperties& p) {
   nlohmann::json params = nlohmann::json::object();
   for (const auto& [k, v] : p.params) params[k] = jnum(v);
   j["params"] = params;
+  nlohmann::json meta = nlohmann::json::object();  // what the protocol recorded: packing, timing, checks
+  for (const auto& [k, v] : p.meta) meta[k] = jnum(v);
+  j["meta"] = meta;
   j["mean_radius"] = jnum(p.mean_radius);
   j["notes"] = p.notes;
   return j;
