@@ -28,6 +28,8 @@ int cmd_run(int argc, char** argv) {
       "checkpoint-every", po::value(&r.checkpoint_every),
       "write a checkpoint every N steps (5000) or wall seconds (30s, 10m, 1h); SIGINT/SIGTERM then write a final one")(
       "checkpoint", po::value(&r.checkpoint_file), "the checkpoint file (default: <run file>.ckpt)")(
+      "keep-checkpoint", po::bool_switch(&r.keep_checkpoint),
+      "keep the checkpoint after a run that ends well (it is removed then; a failed or interrupted run keeps it)")(
       "restart", po::value(&r.restart),
       "continue the run a checkpoint file holds (protocol, --set, --seed and --material come from it); "
       "the result is identical to the uninterrupted run");

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <csignal>
 #include <ctime>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -95,6 +96,36 @@ class SignalGuard {
   }
 };
 
+// Whether a Lua file holds anything but white space and comments ("--" to
+// the end of the line, "--[[ ... ]]" and "--[==[ ... ]==]" blocks).
+bool has_statement(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string t((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (std::size_t i = 0; i < t.size();) {
+    if (std::isspace(static_cast<unsigned char>(t[i]))) {
+      ++i;
+    } else if (t.compare(i, 2, "--") == 0) {
+      std::size_t j = i + 2, level = 0;
+      if (j < t.size() && t[j] == '[') {
+        std::size_t k = j + 1;
+        while (k < t.size() && t[k] == '=') ++k;
+        if (k < t.size() && t[k] == '[') level = k - j;  // '[' '='* '[': a block of that level
+      }
+      if (level > 0) {
+        const std::string close = "]" + std::string(level - 1, '=') + "]";
+        const std::size_t end = t.find(close, j + level + 1);
+        i = end == std::string::npos ? t.size() : end + close.size();
+      } else {
+        const std::size_t end = t.find('\n', j);
+        i = end == std::string::npos ? t.size() : end + 1;
+      }
+    } else {
+      return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 RunSession::RunSession(RunRequest request) : r_(std::move(request)) {}
@@ -171,6 +202,8 @@ void RunSession::check_inputs() {
   if (r_.protocol.empty()) input_error("no protocol given (usage: demlab run PROTOCOL.lua [options])");
   std::error_code ec;
   if (!fs::is_regular_file(r_.protocol, ec)) input_error("protocol file '", r_.protocol, "' not found");
+  if (!has_statement(r_.protocol))
+    input_error("protocol file '", r_.protocol, "' is empty: nothing but white space and comments");
   stem_ = fs::path(r_.protocol).stem().string();
   if (r_.out.empty()) r_.out = stem_ + ".h5";
   check_writable_folder(r_.out, "--out");
@@ -335,6 +368,18 @@ void RunSession::write() {
               << (stopped ? "; continue with demlab run --restart " + ck_->last_written() : std::string()) << "\n";
   if (signal_) throw Interrupted(signal_, closing);  // as a shell reports it
   if (failed_) throw RunFailed(closing);
+  remove_checkpoint();
+}
+
+// A complete run file makes the checkpoint it was written beside a stale copy of the same run.
+void RunSession::remove_checkpoint() const {
+  if (!ck_ || ck_->written() == 0 || r_.keep_checkpoint) return;
+  std::error_code ec;
+  if (fs::remove(ck_->last_written(), ec))
+    std::cerr << "demlab run: removed the checkpoint " << ck_->last_written()
+              << " (the run is complete; --keep-checkpoint keeps it)\n";
+  else if (ec)
+    std::cerr << "demlab run: warning: cannot remove the checkpoint " << ck_->last_written() << ": " << ec.message() << "\n";
 }
 
 }  // namespace demlab::cli

@@ -41,6 +41,7 @@ struct RunRequest {
   int threads = 0;                          // 0: automatic
   bool unsafe_lua = false;
   std::string checkpoint_every, checkpoint_file, restart;
+  bool keep_checkpoint = false;             // a run that ends well removes the checkpoint it wrote, unless this
 };
 
 class RunSession {
@@ -64,6 +65,7 @@ class RunSession {
   void refuse_restart(const std::string& why) const;  // [[noreturn]]: InputError naming the checkpoint
   std::string with_checkpoint(const std::string& msg) const;
   void fail(const std::string& why);  // the run failed: the record says so
+  void remove_checkpoint() const;
 
   RunRequest r_;
   std::string stem_;  // the protocol's file name without .lua

@@ -142,7 +142,7 @@ TEST(Restart, EveryCheckpointOfARunRestartsToTheSameRunFile) {
   const fs::path d = work_dir("each");
   const fs::path ck = d / "run.ckpt";
   std::vector<std::string> args = small(d / "full.h5");
-  args.insert(args.end(), {"--checkpoint-every", "4000", "--checkpoint", ck.string()});
+  args.insert(args.end(), {"--checkpoint-every", "4000", "--checkpoint", ck.string(), "--keep-checkpoint"});
   const pid_t pid = spawn(args, d / "full.log");
   wait_until_exists(ck, pid);
   fs::copy_file(ck, d / "first.ckpt");
@@ -157,6 +157,19 @@ TEST(Restart, EveryCheckpointOfARunRestartsToTheSameRunFile) {
         << slurp(d / "restart.log");
     EXPECT_TRUE(same_bytes(ref, out)) << c << ": restarted run file differs from the uninterrupted one";
   }
+}
+
+// A run that ends well leaves its run file and no checkpoint beside it (a
+// stale copy of the same run); --keep-checkpoint keeps it (the test above).
+TEST(Restart, ACompleteRunRemovesItsCheckpoint) {
+  const fs::path d = work_dir("removed");
+  const fs::path ck = d / "run.ckpt";
+  std::vector<std::string> args = small(d / "done.h5");
+  args.insert(args.end(), {"--checkpoint-every", "3000", "--checkpoint", ck.string()});
+  ASSERT_EQ(run(args, d / "done.log"), 0) << slurp(d / "done.log");
+  EXPECT_TRUE(read_run_file((d / "done.h5").string()).complete());
+  EXPECT_FALSE(fs::exists(ck)) << slurp(d / "done.log");
+  EXPECT_NE(slurp(d / "done.log").find("removed the checkpoint " + ck.string()), std::string::npos) << slurp(d / "done.log");
 }
 
 TEST(Restart, SigtermWritesAFinalCheckpointThatRestartsToTheSameRunFile) {
