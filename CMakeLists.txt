@@ -74,6 +74,8 @@ add_library(demlab_engine STATIC ${ENGINE_SOURCES})
 target_include_directories(demlab_engine PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(demlab_engine PUBLIC Eigen3::Eigen ${HDF5_C_LIBRARIES} ZLIB::ZLIB nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_include_directories(demlab_engine PUBLIC ${HDF5_C_INCLUDE_DIRS})
+# engine/core/data_dir.cpp: a build tree's binary finds its protocols and materials in the source tree.
+target_compile_definitions(demlab_engine PRIVATE DEMLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # The step loop's parallel passes use a std::thread pool (engine/core/thread_pool),
 # not OpenMP: ThreadSanitizer understands std::thread, and libgomp is not instrumented.
 target_link_libraries(demlab_engine PUBLIC Threads::Threads)
@@ -97,13 +99,11 @@ target_link_libraries(demlab_reports PUBLIC demlab_engine)
 file(GLOB LUA_SOURCES CONFIGURE_DEPENDS lua/*.cpp)
 add_library(demlab_lua STATIC ${LUA_SOURCES})
 target_link_libraries(demlab_lua PUBLIC demlab_materials demlab_engine PkgConfig::LUA)
-target_compile_definitions(demlab_lua PRIVATE DEMLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # --- studies: sampling plans, sweeps, calibration (above the engine) ---
 file(GLOB_RECURSE STUDY_SOURCES CONFIGURE_DEPENDS study/*.cpp)
 add_library(demlab_study STATIC ${STUDY_SOURCES})
 target_link_libraries(demlab_study PUBLIC demlab_reports demlab_materials demlab_engine PkgConfig::LUA)
-target_compile_definitions(demlab_study PRIVATE DEMLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # --- benchmarks: the throughput cases of `demlab bench` and the demlab side of bench/vs ---
 file(GLOB_RECURSE BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
@@ -119,6 +119,21 @@ if(DEMLAB_MPI)
   target_link_libraries(demlab PRIVATE MPI::MPI_CXX)
   target_compile_definitions(demlab PRIVATE DEMLAB_MPI=1)
 endif()
+
+# The manual page, from the commands' own help texts (demlab --man).
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/demlab.1 COMMAND demlab --man > ${CMAKE_BINARY_DIR}/demlab.1 DEPENDS demlab
+                   COMMENT "demlab.1 from the help texts")
+add_custom_target(man_page ALL DEPENDS ${CMAKE_BINARY_DIR}/demlab.1)
+
+# `cmake --install build [--prefix DIR]`: the program, its manual page, and the data an installed
+# program finds beside itself in share/demlab (engine/core/data_dir.hpp).
+include(GNUInstallDirs)
+install(TARGETS demlab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${CMAKE_BINARY_DIR}/demlab.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(DIRECTORY lua/demlab DESTINATION ${CMAKE_INSTALL_DATADIR}/demlab/lua FILES_MATCHING PATTERN "*.lua")
+install(DIRECTORY tests_lab DESTINATION ${CMAKE_INSTALL_DATADIR}/demlab)
+install(DIRECTORY materials/ DESTINATION ${CMAKE_INSTALL_DATADIR}/demlab/materials
+        FILES_MATCHING PATTERN "*.json" PATTERN "*.csv" PATTERN "laws" EXCLUDE)
 
 if(DEMLAB_TESTS OR DEMLAB_FUZZ)
   enable_testing()

@@ -2,12 +2,16 @@
 // turns every error they throw into a message on stderr and the exit status
 // of cli/exit_codes.hpp, here and nowhere else.
 #include <cstdlib>
+#include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <sstream>
 #include <string>
 
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
+#include "cli/man_page.hpp"
+#include "engine/core/data_dir.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/version.hpp"
 #include "engine/io/run_file.hpp"
@@ -58,13 +62,36 @@ void print_wrapped(std::ostream& os, const std::string& text, size_t indent, siz
 void usage(std::ostream& os) {
   os << "demlab " << demlab::kVersion << " (" << demlab::kGitRevision << ") — a virtual DEM laboratory\n\n"
      << "usage: demlab <command> [options]   (demlab <command> --help for its options)\n"
-     << "       demlab --version\n\ncommands:\n";
+     << "       demlab --version | --man (the manual page, roff)\n\ncommands:\n";
   for (const Command& c : kCommands) os << "  " << c.name << std::string(10 - std::strlen(c.name), ' ') << c.help << "\n";
   os << "\nexit status (every command; docs/exit-codes.md):\n";
   for (const auto& row : demlab::cli::kExitCodeTable) {
     os << "  " << row.code << std::string(8 - std::strlen(row.code), ' ');
     print_wrapped(os, row.meaning, 10, 100);
   }
+}
+
+// Each command's --help, captured from std::cout, into the manual page.
+void write_man(std::ostream& os) {
+  std::vector<demlab::cli::ManSection> sections;
+  for (const Command& c : kCommands) {
+    std::ostringstream help;
+    std::streambuf* saved = std::cout.rdbuf(help.rdbuf());
+    char name[32], flag[] = "--help";
+    std::snprintf(name, sizeof name, "%s", c.name);
+    char* args[] = {name, flag, nullptr};
+    try {
+      c.run(2, args);
+    } catch (...) {
+      std::cout.rdbuf(saved);
+      throw;
+    }
+    std::cout.rdbuf(saved);
+    sections.push_back({c.name, c.help, help.str()});
+  }
+  std::ostringstream overview;
+  usage(overview);
+  demlab::cli::write_man_page(os, demlab::kVersion, overview.str(), sections);
 }
 
 // The one place a command's error becomes a message and an exit status.
@@ -98,8 +125,13 @@ int main(int argc, char** argv) {
     usage(std::cout);
     return 0;
   }
+  if (name == "--man") {
+    write_man(std::cout);
+    return 0;
+  }
   if (name == "--version") {
-    std::cout << "demlab " << demlab::kVersion << " (" << demlab::kGitRevision << ")\n";
+    std::cout << "demlab " << demlab::kVersion << " (" << demlab::kGitRevision << ")\n"
+              << "data: " << demlab::data_dir() << " (protocol library, tests_lab protocols, materials)\n";
     return 0;
   }
   for (const Command& c : kCommands)

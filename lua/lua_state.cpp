@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "engine/core/data_dir.hpp"
 #include "engine/core/error.hpp"
 #include "lua/run_context.hpp"
 #include "lua/checkpoint.hpp"
@@ -16,9 +17,6 @@ extern "C" {
 #include <lualib.h>
 }
 
-#ifndef DEMLAB_SOURCE_DIR
-#define DEMLAB_SOURCE_DIR "."
-#endif
 
 namespace demlab::lua {
 
@@ -37,11 +35,6 @@ void RunContext::add_row(const std::vector<std::pair<std::string, double>>& row)
 std::string RunContext::last_checkpoint() const { return checkpoint ? checkpoint->last_written() : std::string(); }
 
 namespace {
-
-std::string env_or(const char* name, const std::string& fallback) {
-  const char* v = std::getenv(name);
-  return v && *v ? std::string(v) : fallback;
-}
 
 // lua.c's msghandler: turn the error object into a string and append the traceback.
 int message_handler(lua_State* L) {
@@ -64,8 +57,8 @@ LuaError make_error(const std::string& full) {
 
 }  // namespace
 
-std::string library_dir() { return env_or("DEMLAB_LUA_PATH", std::string(DEMLAB_SOURCE_DIR) + "/lua"); }
-std::string materials_dir() { return env_or("DEMLAB_MATERIALS", std::string(DEMLAB_SOURCE_DIR) + "/materials"); }
+std::string library_dir() { return protocol_library_dir(); }
+std::string materials_dir() { return demlab::materials_dir(); }
 
 LuaState::LuaState(RunContext* ctx) {
   if (ctx == nullptr) ctx = owned_ = new RunContext();

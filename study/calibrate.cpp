@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "engine/core/data_dir.hpp"
 #include "engine/core/error.hpp"
 #include "study/format.hpp"
 #include "engine/core/version.hpp"
@@ -34,13 +35,7 @@ constexpr double kKtMin = 1e-3, kKtMax = 10.0, kRtMin = 0.05, kRtMax = 50.0;
 
 std::string fmt(double v, int digits = 4) { return format_g(v, digits); }
 
-std::string source_dir() {
-#ifdef DEMLAB_SOURCE_DIR
-  return DEMLAB_SOURCE_DIR;
-#else
-  return ".";
-#endif
-}
+
 
 // One secant root search on f(x) with a prior slope for the first step.
 // At a few hundred particles one virtual test is noisy, so a measured slope
@@ -468,8 +463,8 @@ CalibrationOptions check_calibration(const MaterialFile& material, const Calibra
     input_error("--max-tests = ", o.max_tests, ", expected >= ", 2 * o.seeds, " (one compression and one tension per seed)");
   const std::string dimtag = std::to_string(o.dim) + "d";
   if (o.compression_protocol.empty())
-    o.compression_protocol = source_dir() + "/tests_lab/uniaxial_compression_" + dimtag + ".lua";
-  if (o.tension_protocol.empty()) o.tension_protocol = source_dir() + "/tests_lab/uniaxial_tension_" + dimtag + ".lua";
+    o.compression_protocol = data_dir() + "/tests_lab/uniaxial_compression_" + dimtag + ".lua";
+  if (o.tension_protocol.empty()) o.tension_protocol = data_dir() + "/tests_lab/uniaxial_tension_" + dimtag + ".lua";
   for (const auto& p : {o.compression_protocol, o.tension_protocol})
     if (!fs::exists(p)) input_error("calibration protocol '", p, "' does not exist");
   if (o.dim == 3 && material.params_3d.empty())

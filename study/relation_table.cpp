@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "engine/core/data_dir.hpp"
 #include "engine/core/error.hpp"
 #include "study/calibration_names.hpp"
 
@@ -188,13 +189,9 @@ FirstGuess first_guess(const RelationTable& t, const MaterialFile& m, const LawP
 }
 
 std::string shipped_relation_table(int dim, bool extended) {
-#ifdef DEMLAB_SOURCE_DIR
   const std::string stem = extended ? "relations_moment_" : "relations_";
-  const fs::path p = fs::path(DEMLAB_SOURCE_DIR) / "materials" / (stem + std::to_string(dim) + "d.csv");
-  if (fs::exists(p)) return p.string();
-#endif
-  (void)dim, (void)extended;
-  return "";
+  const fs::path p = fs::path(materials_dir()) / (stem + std::to_string(dim) + "d.csv");
+  return fs::exists(p) ? p.string() : "";
 }
 
 }  // namespace demlab
