@@ -234,6 +234,7 @@ class Calibration {
       reach.source = shipped_relation_table(dim);
       if (reach.source.empty()) continue;
       reach.ratio_max = load_relation_table(reach.source, material_.reference_radius, material_.law).ratio_max;
+      if (dim != o_.dim) reach.source += ", standing in for the 3D table that does not ship";
       break;
     }
     const StrengthModel m = choose_strength_model(law_schema(material_.law), o_.dim == 3 ? material_.params_3d : material_.params,
