@@ -14,6 +14,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "engine/core/error.hpp"
+
 namespace demlab::cli {
 
 enum ExitCode : int {
@@ -53,15 +55,7 @@ class TargetMissed : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// SIGINT or SIGTERM stopped the work; what() says what was kept.
-class Interrupted : public std::runtime_error {
- public:
-  Interrupted(int signal, const std::string& what) : std::runtime_error(what), signal_(signal) {}
-  int signal() const { return signal_; }
-
- private:
-  int signal_;
-};
+using demlab::Interrupted;  // engine/core/error.hpp: sweeps raise it too
 
 // The one mapping from a command's error to its message on stderr ("demlab
 // COMMAND: ...") and its exit status; main uses it, and a sweep rank before

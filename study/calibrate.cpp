@@ -93,6 +93,7 @@ struct Runner {
           j.argv.push_back(k + "=" + v);
         }
         j.log_path = *run + ".log";
+        j.lock_path = *run + ".lock";
         jobs.push_back(j);
       }
     }
@@ -105,7 +106,10 @@ struct Runner {
   static void collect(Macro& out, const std::vector<JobResult>& results, const std::vector<Job>& jobs, size_t first) {
     try {
       for (size_t k = first; k < first + 2; ++k)
-        if (results[k].exit_code != 0)
+        if (results[k].locked)
+          input_error("virtual test not started: process ", results[k].locker_pid, " is still writing it (",
+                      jobs[k].lock_path, "; another calibration into the same folder?)");
+        else if (results[k].exit_code != 0)
           input_error("virtual test failed (exit ", results[k].exit_code, "), see ", jobs[k].log_path);
       const RunProperties c = extract(read_run_file(out.compression_run));
       const RunProperties t = extract(read_run_file(out.tension_run));

@@ -10,6 +10,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <map>
 #include <set>
@@ -19,6 +20,65 @@
 
 namespace demlab {
 namespace {
+
+// The signal that asked the jobs to stop (0: none). The handler only sets it;
+// the loop below forwards it to the children.
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+// SIGINT and SIGTERM caught for the lifetime of a run_jobs call, without
+// SA_RESTART so that a blocking waitpid returns at once.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+// The pid a lock file names, 0 when unreadable.
+long lock_holder(const std::string& path) {
+  std::ifstream in(path);
+  long pid = 0;
+  return in >> pid ? pid : 0;
+}
+
+bool alive(long pid) { return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM); }
+
+// Takes the lock for this process (its pid written), unless a live process holds it: then its pid.
+long take_lock(const std::string& path) {
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+    if (fd >= 0) {
+      const std::string pid = std::to_string(getpid()) + "\n";
+      [[maybe_unused]] const ssize_t n = write(fd, pid.data(), pid.size());
+      close(fd);
+      return 0;
+    }
+    if (errno != EEXIST) simulation_error("cannot create the lock file '", path, "': ", std::strerror(errno));
+    const long holder = lock_holder(path);
+    if (alive(holder) && holder != getpid()) return holder;
+    ::unlink(path.c_str());  // stale: its process is gone
+  }
+  simulation_error("cannot take the lock file '", path, "'");
+}
+
+// The lock names the child that writes, so an orphaned child still holds it.
+void hand_lock_to(const std::string& path, pid_t child) {
+  std::ofstream(path, std::ios::trunc) << child << "\n";
+}
 
 pid_t spawn(const Job& job) {
   std::vector<char*> args;
@@ -34,7 +94,10 @@ pid_t spawn(const Job& job) {
       close(fd);
     }
     execv(args[0], args.data());
-    _exit(127);  // exec failed; the log stays empty and the code says why
+    // exec failed (e.g. the program was rebuilt under a running sweep): the log says why.
+    const std::string why = std::string("cannot execute ") + args[0] + ": " + std::strerror(errno) + "\n";
+    [[maybe_unused]] const ssize_t n = write(STDERR_FILENO, why.data(), why.size());
+    _exit(127);
   }
   return pid;
 }
@@ -54,21 +117,37 @@ std::vector<JobResult> run_jobs(const std::vector<Job>& jobs, int parallel,
   std::vector<JobResult> results(jobs.size());
   std::map<pid_t, std::pair<int, Clock::time_point>> running;
   std::set<int> killed;  // job indices killed for their timeout
-  // Blocking waits unless some job has a time limit, which needs polling.
-  const bool timed = std::any_of(jobs.begin(), jobs.end(), [](const Job& j) { return j.timeout_seconds > 0; });
+  // Polled waits: time limits need them, and a stop signal may be taken by
+  // another thread of this process, leaving a blocking waitpid asleep.
+  StopSignals stop_signals;
+  int forwarded = 0, stopped = 0, completed = 0;
   size_t next = 0;
-  while (next < jobs.size() || !running.empty()) {
-    while (next < jobs.size() && static_cast<int>(running.size()) < parallel) {
-      running[spawn(jobs[next])] = {static_cast<int>(next), Clock::now()};
-      ++next;
+  while ((next < jobs.size() && !g_stop_signal) || !running.empty()) {
+    if (g_stop_signal && !forwarded) {
+      forwarded = g_stop_signal;
+      for (const auto& [child, job] : running) ::kill(child, forwarded);
     }
+    while (!g_stop_signal && next < jobs.size() && static_cast<int>(running.size()) < parallel) {
+      const int k = static_cast<int>(next++);
+      if (!jobs[k].lock_path.empty()) {
+        if (const long holder = take_lock(jobs[k].lock_path)) {
+          results[k] = {k, -1, 0.0, false, true, holder};
+          if (on_done) on_done(results[k]);
+          continue;
+        }
+      }
+      const pid_t child = spawn(jobs[k]);
+      if (!jobs[k].lock_path.empty()) hand_lock_to(jobs[k].lock_path, child);
+      running[child] = {k, Clock::now()};
+    }
+    if (running.empty()) continue;
     int status = 0;
-    const pid_t pid = waitpid(-1, &status, timed ? WNOHANG : 0);
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
     if (pid < 0) {
       if (errno == EINTR) continue;
       simulation_error("waiting for sub-runs failed: ", std::strerror(errno));
     }
-    if (pid == 0) {  // none finished: kill the overdue, look again shortly
+    if (pid == 0) {  // none finished: kill the overdue, look again shortly (or forward a stop signal)
       for (const auto& [child, job] : running) {
         const double limit = jobs[job.first].timeout_seconds;
         if (limit > 0 && !killed.count(job.first) &&
@@ -88,8 +167,16 @@ std::vector<JobResult> run_jobs(const std::vector<Job>& jobs, int parallel,
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
     r.timed_out = killed.count(r.index) != 0;
     running.erase(it);
+    if (!jobs[r.index].lock_path.empty()) ::unlink(jobs[r.index].lock_path.c_str());
     results[r.index] = r;
+    (forwarded ? stopped : completed) += 1;
     if (on_done) on_done(r);
+  }
+  if (g_stop_signal) {
+    const int sig = g_stop_signal;
+    throw Interrupted(sig, cat("interrupted (", sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "signal",
+                               "): ", stopped, " run(s) stopped, ", completed, " complete, ", jobs.size() - next,
+                               " not started; rerun the same command to resume"));
   }
   return results;
 }

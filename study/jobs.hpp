@@ -4,6 +4,15 @@
 // a log file beside its run file. Separate processes keep a crash or a Lua
 // error in one sample from taking the sweep down, and let a killed sweep be
 // resumed by looking at which run files are complete.
+//
+// SIGINT and SIGTERM while jobs run are forwarded to every running child;
+// the children are waited for (a `demlab run` marks its file incomplete and
+// keeps its checkpoint), no new job starts, and run_jobs throws Interrupted
+// ("interrupted: 2 runs stopped, 14 complete; rerun the same command to
+// resume"). A job with a lock_path holds that lock file (holding the child's
+// pid) while it runs: a job whose lock another live process holds is not
+// started (locked = true), so a rerun never starts a sample that an earlier
+// process still writes; a lock whose process is gone is taken over.
 #include <functional>
 #include <string>
 #include <vector>
@@ -14,6 +23,7 @@ struct Job {
   std::vector<std::string> argv;  // argv[0] is the program path
   std::string log_path;           // stdout+stderr go here
   double timeout_seconds = 0.0;   // > 0: killed (SIGKILL) when it runs longer; 0: no limit
+  std::string lock_path;          // "" or the lock file held while it runs (e.g. <run file>.lock)
 };
 
 struct JobResult {
@@ -21,6 +31,8 @@ struct JobResult {
   int exit_code = 0;     // 128 + signal number when killed by a signal
   double seconds = 0.0;
   bool timed_out = false;  // killed for exceeding its timeout (exit_code 128 + SIGKILL)
+  bool locked = false;     // not run: another live process (locker_pid) holds its lock
+  long locker_pid = 0;
 };
 
 // Runs the jobs, at most `jobs` concurrently, and calls on_done (in the

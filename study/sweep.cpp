@@ -135,6 +135,7 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
         job.argv.push_back(key + "=" + value);
       }
       job.log_path = paths.log(k, p.label);
+      job.lock_path = run + ".lock";
       jobs.push_back(job);
       job_of.emplace_back(k, p.label);
     }
@@ -147,9 +148,13 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
   run_jobs(jobs, o.jobs, [&](const JobResult& r) {
     ++done;
     failed += r.exit_code != 0;
-    if (!o.quiet)
-      std::cerr << "  [" << done << "/" << jobs.size() << "] " << sample_tag(job_of[r.index].first) << " "
-                << job_of[r.index].second << (r.exit_code == 0 ? " done" : " FAILED (exit " + std::to_string(r.exit_code) + ", see " + jobs[r.index].log_path + ")")
+    if (o.quiet) return;
+    std::cerr << "  [" << done << "/" << jobs.size() << "] " << sample_tag(job_of[r.index].first) << " "
+              << job_of[r.index].second;
+    if (r.locked)
+      std::cerr << " not started: process " << r.locker_pid << " is still writing it (" << jobs[r.index].lock_path << ")\n";
+    else
+      std::cerr << (r.exit_code == 0 ? " done" : " FAILED (exit " + std::to_string(r.exit_code) + ", see " + jobs[r.index].log_path + ")")
                 << " in " << fmt(r.seconds, 3) << " s\n";
   });
 

@@ -19,6 +19,16 @@ class SimulationError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// SIGINT or SIGTERM stopped the work; what() says what was kept. Exits 128 + signal.
+class Interrupted : public std::runtime_error {
+ public:
+  Interrupted(int signal, const std::string& what) : std::runtime_error(what), signal_(signal) {}
+  int signal() const { return signal_; }
+
+ private:
+  int signal_;
+};
+
 // Builds a message from streamable parts: input_error("field 'knc': got ", v, ", expected > 0").
 template <class... Parts>
 std::string cat(const Parts&... parts) {
