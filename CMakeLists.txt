@@ -71,6 +71,8 @@ configure_file(engine/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/engine/c
 # so the linker enforces engine <- laws.
 file(GLOB_RECURSE ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp)
 add_library(demlab_engine STATIC ${ENGINE_SOURCES})
+# Probes must round exactly as the Lua arithmetic they replace: one operation at a time, no fused multiply-add.
+set_source_files_properties(engine/probes/probe_set.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(demlab_engine PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(demlab_engine PUBLIC Eigen3::Eigen ${HDF5_C_LIBRARIES} ZLIB::ZLIB nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_include_directories(demlab_engine PUBLIC ${HDF5_C_INCLUDE_DIRS})

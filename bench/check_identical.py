@@ -37,6 +37,8 @@ CASES = [
     ("tool_cutting_2d.lua", None, []),
     ("uniaxial_compression_3d.lua", "granite_ldb", ["n=300"]),
     ("uniaxial_tension_3d.lua", "concrete_c30", ["n=300"]),
+    # a cored cylinder: its lateral strain comes from the radial gauge ring
+    ("uniaxial_compression_3d.lua", "granite_ldb", ["n=300", "shape=cylinder"]),
 ]
 QUICK = {0, 1, 2, 4}
 BENCH = [("bonded_block_2d", 2), ("bonded_block_3d", 3), ("settling_3d", 3)]

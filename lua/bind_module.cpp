@@ -577,6 +577,7 @@ void open_demlab(lua_State* L, RunContext* ctx) {
   lua_setfield(L, LUA_REGISTRYINDEX, kContextKey);
   register_simulation(L);
   register_thermal(L);
+  register_probes(L);
   luaL_requiref(L, "demlab", open_module, 1);  // package.loaded.demlab and the global
   lua_pop(L, 1);
   if (ctx->checkpoint) Checkpointing::install(L);  // journal every engine call

@@ -62,5 +62,7 @@ std::vector<int> members(lua_State* L, int idx, const Simulation<D>& s, const st
 
 // Adds the heat and wear methods (lua/bind_thermal.cpp); after register_simulation.
 void register_thermal(lua_State* L);
+// Adds the probe methods (lua/bind_probes.cpp); after register_simulation.
+void register_probes(lua_State* L);
 
 }  // namespace demlab::lua

@@ -30,6 +30,7 @@
 #include "engine/integrate/integrator.hpp"
 #include "engine/integrate/time_step.hpp"
 #include "engine/laws/contact_law.hpp"
+#include "engine/probes/probe_set.hpp"
 #include "engine/schedule/force_schedule.hpp"
 #include "engine/sim/energy.hpp"
 #include "engine/sim/reorder.hpp"
@@ -171,6 +172,15 @@ class Simulation {
   void set_threads(int threads);
   int threads() const { return threads_; }
 
+  // Probes (engine/probes/probe_set.hpp): what a protocol reads every record
+  // row, declared once and read in one call; their ids stay valid across
+  // re-sorting, particle removal and checkpoint restart, and an id that is
+  // stale or another simulation's is refused (InputError).
+  ProbeId add_probe(const ProbeSpec& spec) { return probes_.add(*this, spec); }
+  void remove_probe(ProbeId id) { probes_.remove(id); }
+  double read_probe(ProbeId id) const { return probes_.read(*this, id); }
+  const ProbeSet<D>& probes() const { return probes_; }
+
   // Checkpoint and restart (engine/io/checkpoint.cpp): everything that
   // decides later steps, bit for bit; a simulation loaded from a saved one
   // steps exactly as the saved one would have. load_state replaces the whole
@@ -231,6 +241,7 @@ class Simulation {
   SortSchedule sort_;
   std::vector<int> order_, rank_;
   mutable std::vector<int> index_by_id_;  // rebuilt by index_of when stale
+  ProbeSet<D> probes_;
 
   int threads_ = 1;
   std::unique_ptr<ThreadPool> pool_;

@@ -107,6 +107,7 @@ void Simulation<D>::serialize(Archive& ar) {
   energy_.serialize(ar);
   stats_.serialize(ar);
   sort_.serialize(ar);
+  probes_.serialize(ar);
   ar.end_section("simulation");
 }
 

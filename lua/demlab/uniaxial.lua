@@ -42,27 +42,38 @@ U.defaults = {
   ramp = 5,               -- boundaries accelerate from 0 to V over this many P-wave transits of L0
 }
 
-local function axial_force(sim, spec, b)
-  local a = spec.axis
-  local f_lo = b.kind == "walls" and sim:wall_force(b.lo)[a] or sim:group_force(b.lo)[a]
-  local f_hi = b.kind == "walls" and sim:wall_force(b.hi)[a] or sim:group_force(b.hi)[a]
-  return 0.5 * (f_lo - f_hi), f_lo, f_hi
-end
-
--- Mean distance of the members from their centroid's axis (the loading axis z).
-local function radial_mean(sim, members)
-  local x = sim:positions()
-  local cx, cy = 0.0, 0.0
-  for _, i in ipairs(members) do cx, cy = cx + x[i + 1][1], cy + x[i + 1][2] end
-  cx, cy = cx / #members, cy / #members
-  local sum = 0.0
-  for _, i in ipairs(members) do sum = sum + math.sqrt((x[i + 1][1] - cx) ^ 2 + (x[i + 1][2] - cy) ^ 2) end
-  return sum / #members
-end
-
-local function boundary_position(sim, b, a)
-  if b.kind == "walls" then return sim:wall(b.lo).point[a], sim:wall(b.hi).point[a] end
-  return sim:mean_position(b.lo_members)[a], sim:mean_position(b.hi_members)[a]
+-- The quantities of a record row as engine probes (sim:add_probe): created
+-- once, read in one call per row. Returns the probe table (name -> id) and
+-- the ids in creation order (to remove them again).
+local function add_probes(sim, b, a, gauges, ring)
+  local P, order = {}, {}
+  local function add(name, def)
+    P[name] = sim:add_probe(def)
+    order[#order + 1] = P[name]
+  end
+  local source = b.kind == "walls" and "wall" or "group"
+  add("f_lo", {kind = "force", [source] = b.lo, axis = a})
+  add("f_hi", {kind = "force", [source] = b.hi, axis = a})
+  if b.kind == "walls" then
+    add("p_lo", {kind = "position", wall = b.lo, axis = a})
+    add("p_hi", {kind = "position", wall = b.hi, axis = a})
+  else  -- the clamped layers' mean positions
+    add("p_lo", {kind = "position", particles = b.lo_members, axis = a})
+    add("p_hi", {kind = "position", particles = b.hi_members, axis = a})
+  end
+  for k, g in ipairs(gauges) do
+    g.left_probe, g.right_probe = "left" .. k, "right" .. k
+    add(g.left_probe, {kind = "position", particles = g.left, axis = g.axis})
+    add(g.right_probe, {kind = "position", particles = g.right, axis = g.axis})
+  end
+  -- a cylinder: the outer ring's mean distance from its centroid's axis (the loading axis)
+  if ring then add("ring", {kind = "radial", particles = ring.members, axis = a}) end
+  for _, q in ipairs{"time", "bonds_intact", "broken_tension", "broken_shear", "unbalanced_ratio"} do
+    add(q, {kind = "stat", name = q})
+  end
+  for _, q in ipairs{"kinetic", "elastic", "dissipated", "external"} do add("e_" .. q, {kind = "energy", name = q}) end
+  add("overlap", {kind = "max_overlap"})
+  return P, order
 end
 
 -- Runs the test on a bonded specimen. Returns the result: peak (signed
@@ -135,7 +146,6 @@ function U.load(spec, opts)
     local c, R, w = spec.core.center, spec.core.radius, o.gauge_layers * d
     ring = {members = sim:select(function(x) return (x[1] - c[1]) ^ 2 + (x[2] - c[2]) ^ 2 >= (R - w) ^ 2 end)}
     if #ring.members == 0 then error("uniaxial.load: empty radial gauge ring", 2) end
-    ring.r0 = radial_mean(sim, ring.members)
     A0 = math.pi * R * R
   end
   for _, l in ipairs(ring and {} or spec.lateral) do
@@ -146,14 +156,15 @@ function U.load(spec, opts)
     g.left = sim:select{box = {lo = lo, hi = bhi}}
     blo[l] = hi[l] - w
     g.right = sim:select{box = {lo = blo, hi = hi}}
-    g.d0 = sim:mean_position(g.right)[l] - sim:mean_position(g.left)[l]
     g.width0 = hi[l] - lo[l]
     A0 = A0 * g.width0
     gauges[#gauges + 1] = g
   end
-  local p_lo0, p_hi0 = boundary_position(sim, b, a)
-  local t0, steps0 = sim:time(), sim:steps()
-  local st0, e0 = sim:stats(), sim:energy()
+  local probes, probe_order = add_probes(sim, b, a, gauges, ring)
+  local r0 = sim:read_probes(probes)  -- the reference state of the row's quantities
+  if ring then ring.r0 = r0.ring end
+  for _, g in ipairs(gauges) do g.d0 = r0[g.right_probe] - r0[g.left_probe] end
+  local p_lo0, p_hi0, t0 = r0.p_lo, r0.p_hi, r0.time
   local dt = sim:time_step()
   local steps_to_peak = strain_peak * L0 / (2 * V * dt)
   local every = math.max(1, math.floor(steps_to_peak / o.rows))
@@ -197,35 +208,33 @@ function U.load(spec, opts)
     end
     sim:step(chunk)
     taken = taken + chunk
-    local p_lo, p_hi = boundary_position(sim, b, a)
-    local eps = ((p_hi - p_lo) - (p_hi0 - p_lo0)) / L0
+    local r = sim:read_probes(probes)
+    local eps = ((r.p_hi - r.p_lo) - (p_hi0 - p_lo0)) / L0
     local lat, area = 0.0, A0
     for _, g in ipairs(gauges) do
-      local dl = sim:mean_position(g.right)[g.axis] - sim:mean_position(g.left)[g.axis]
+      local dl = r[g.right_probe] - r[g.left_probe]
       local e = (dl - g.d0) / g.d0
       lat = lat + e / #gauges
       area = area * (1 + e)
     end
     if ring then
-      lat = (radial_mean(sim, ring.members) - ring.r0) / ring.r0
+      lat = (r.ring - ring.r0) / ring.r0
       area = A0 * (1 + lat) ^ 2
     end
-    local n_ax = axial_force(sim, spec, b)
+    local n_ax = 0.5 * (r.f_lo - r.f_hi)  -- the mean axial force on the two boundaries
     local sigma = n_ax / area
-    local st, en = sim:stats(), sim:energy()
-    local ov = sim:max_overlap()
-    if ov.depth > overlap_bound then res.overlap_rows = res.overlap_rows + 1 end
-    res.overlap_max = math.max(res.overlap_max, ov.depth)
+    if r.overlap > overlap_bound then res.overlap_rows = res.overlap_rows + 1 end
+    res.overlap_max = math.max(res.overlap_max, r.overlap)
     local row = {
-      time = sim:time() - t0, strain_axial = eps, strain_lateral = lat, stress_axial = sigma,
-      force_axial = n_ax, bonds_intact = st.bonds_intact,
-      broken_tension = st.broken_tension - st0.broken_tension, broken_shear = st.broken_shear - st0.broken_shear,
-      e_kinetic = en.kinetic, e_elastic = en.elastic, e_dissipated = en.dissipated - e0.dissipated,
-      e_external = en.external - e0.external, unbalanced = st.unbalanced_ratio, overlap_max = ov.depth,
+      time = r.time - t0, strain_axial = eps, strain_lateral = lat, stress_axial = sigma,
+      force_axial = n_ax, bonds_intact = r.bonds_intact,
+      broken_tension = r.broken_tension - r0.broken_tension, broken_shear = r.broken_shear - r0.broken_shear,
+      e_kinetic = r.e_kinetic, e_elastic = r.e_elastic, e_dissipated = r.e_dissipated - r0.e_dissipated,
+      e_external = r.e_external - r0.e_external, unbalanced = r.unbalanced_ratio, overlap_max = r.overlap,
     }
     if o.record then demlab.record(row) end
     local k = #res.strain + 1
-    res.strain[k], res.stress[k], res.lateral[k], res.unbalanced[k] = eps, sigma, lat, st.unbalanced_ratio
+    res.strain[k], res.stress[k], res.lateral[k], res.unbalanced[k] = eps, sigma, lat, r.unbalanced_ratio
     res.broken_tension[k], res.broken_shear[k] = row.broken_tension, row.broken_shear
     local mag = tension and sigma or -sigma
     if mag > peak then peak, peak_strain, peak_row = mag, eps, k end
@@ -249,6 +258,7 @@ function U.load(spec, opts)
     if math.abs(eps) >= strain_limit then stop = "strain_limit"; break end
   end
   if o.snapshots > 0 then sim:snapshot() end
+  for _, id in ipairs(probe_order) do sim:remove_probe(id) end
   local n = #res.strain
   res.rows, res.steps, res.stop = n, taken, stop
   res.peak = tension and peak or -peak           -- signed, tension positive
