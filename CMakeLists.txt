@@ -98,7 +98,7 @@ target_link_libraries(demlab_reports PUBLIC demlab_engine)
 # --- Lua: the embedded state, the engine bindings, the protocol library (lua/demlab/*.lua) ---
 file(GLOB LUA_SOURCES CONFIGURE_DEPENDS lua/*.cpp)
 add_library(demlab_lua STATIC ${LUA_SOURCES})
-target_link_libraries(demlab_lua PUBLIC demlab_materials demlab_engine PkgConfig::LUA)
+target_link_libraries(demlab_lua PUBLIC demlab_materials demlab_reports demlab_engine PkgConfig::LUA)
 target_compile_definitions(demlab_lua PRIVATE DEMLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # --- studies: sampling plans, sweeps, calibration (above the engine) ---

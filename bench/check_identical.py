@@ -5,7 +5,9 @@ SOURCE_DATE_EPOCH, and compares the run files byte for byte. The only bytes
 allowed to differ are the git revision each build stores (same length, so it
 is swapped before the comparison) and the 4-byte checksum HDF5 keeps of the
 metadata block that holds it; then h5dump (hdf5-tools) must show the same
-content. Also compares `demlab bench --dump` of the
+content. The attributes named in REMOVED_ATTRIBUTES may be in the old file
+and missing from the new one (then every other attribute and dataset must
+dump the same, doubles to 17 digits). Also compares `demlab bench --dump` of the
 bonded and settling cases (bench/compare_dumps.py with tolerance 0).
 
 usage: check_identical.py OLD_DEMLAB NEW_DEMLAB [--old-src DIR] [--new-src DIR] [--out DIR] [--quick]
@@ -41,6 +43,9 @@ CASES = [
     ("uniaxial_compression_3d.lua", "granite_ldb", ["n=300", "shape=cylinder"]),
 ]
 QUICK = {0, 1, 2, 4}
+# Removed on purpose: the uniaxial protocol's own E'/nu' estimates, which nothing
+# read; E' and nu' are defined once, in reports/extract.cpp.
+REMOVED_ATTRIBUTES = ["meta.E_estimate", "meta.nu_estimate"]
 BENCH = [("bonded_block_2d", 2), ("bonded_block_3d", 3), ("settling_3d", 3)]
 
 
@@ -77,10 +82,29 @@ def tree_of(binary):
     return base if base.is_dir() else ROOT
 
 
-def dump(path, rev, rev_to):
-    """h5dump's text of a run file (every dataset and attribute), its own name and revision normalised."""
-    text = subprocess.run(["h5dump", str(path)], capture_output=True, text=True, check=True).stdout
+def dump(path, rev, rev_to, exact=False):
+    """h5dump's text of a run file (every dataset and attribute), its own name and revision normalised;
+    exact: doubles to 17 significant digits (round-trip) instead of h5dump's 6."""
+    cmd = ["h5dump"] + (["--format=%.17g"] if exact else []) + [str(path)]
+    text = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
     return text.replace(str(path), "RUN").replace(rev, rev_to)
+
+
+def without_attributes(text, names):
+    """The dump without the ATTRIBUTE blocks of the given names, and which of them it held."""
+    out, found, skip = [], [], None
+    for line in text.splitlines(keepends=True):
+        if skip is not None:
+            if line.rstrip("\n") == skip + "}":
+                skip = None
+            continue
+        m = re.match(r'^(\s*)ATTRIBUTE "([^"]+)" \{$', line.rstrip("\n"))
+        if m and m.group(2) in names:
+            skip = m.group(1)
+            found.append(m.group(2))
+            continue
+        out.append(line)
+    return "".join(out), found
 
 
 def compare(a, b, rev_a, rev_b):
@@ -92,11 +116,16 @@ def compare(a, b, rev_a, rev_b):
         da = da.replace(rev_a.encode(), rev_b.encode())
     if da == db:
         return "identical"
-    if len(da) != len(db) or not shutil.which("h5dump") or not (rev_a and rev_b):
+    if not shutil.which("h5dump") or not (rev_a and rev_b):
         return None
-    differing = sum(x != y for x, y in zip(da, db))
-    if differing <= 4 and dump(a, rev_a, rev_b) == dump(b, rev_b, rev_b):
-        return f"identical up to {differing} checksum bytes"
+    if len(da) == len(db):
+        differing = sum(x != y for x, y in zip(da, db))
+        if differing <= 4 and dump(a, rev_a, rev_b) == dump(b, rev_b, rev_b):
+            return f"identical up to {differing} checksum bytes"
+    old, removed = without_attributes(dump(a, rev_a, rev_b, exact=True), REMOVED_ATTRIBUTES)
+    new, kept = without_attributes(dump(b, rev_b, rev_b, exact=True), REMOVED_ATTRIBUTES)
+    if removed and not kept and old == new:
+        return f"identical content but for the removed {', '.join(removed)}"
     return None
 
 

@@ -11,6 +11,9 @@ namespace demlab::lua {
 
 inline constexpr const char* kContextKey = "demlab.context";
 
+// Adds demlab.extract (lua/bind_extract.cpp) to the module table at `module`.
+void add_extract(lua_State* L, int module);
+
 inline RunContext& context(lua_State* L) {
   lua_getfield(L, LUA_REGISTRYINDEX, kContextKey);
   auto* ctx = static_cast<RunContext*>(lua_touserdata(L, -1));

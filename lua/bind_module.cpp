@@ -557,6 +557,7 @@ const luaL_Reg kFunctions[] = {
 
 int open_module(lua_State* L) {
   luaL_newlib(L, kFunctions);
+  add_extract(L, -1);
   lua_pushstring(L, kVersion);
   lua_setfield(L, -2, "version");
   lua_pushstring(L, kGitRevision);

@@ -77,9 +77,12 @@ local function add_probes(sim, b, a, gauges, ring)
 end
 
 -- Runs the test on a bonded specimen. Returns the result: peak (signed
--- stress), peak_strain, stop (reason), E (secant slope between 10 % and 50 %
--- of the peak), nu (−Δε_lat/Δε_ax there), unbalanced_mean / _max (from 10 %
--- of the peak up to the peak), overlap flags, and the series (strain, stress, lateral, unbalanced).
+-- stress), peak_strain, stop (reason), E_prime and nu_prime (E′, ν′ of the
+-- curve by reports/extract through demlab.extract, the definition demlab
+-- report uses; NaN with extract_note saying why when the curve has no linear
+-- part), unbalanced_mean / _max (from 10 % of the peak up to the peak),
+-- overlap flags, and the series (time, strain, stress, lateral, unbalanced,
+-- bonds_intact, broken_tension, broken_shear).
 function U.load(spec, opts)
   local o = util.options("uniaxial.load", U.defaults, opts)
   local sim, dim, a = spec.sim, spec.dim, spec.axis
@@ -190,8 +193,9 @@ function U.load(spec, opts)
   end
   if ramp_steps >= 1 then set_speed(0) end
 
-  local res = {mode = o.mode, boundary = kind, velocity = V, L0 = L0, A0 = A0, strain = {}, stress = {},
-    lateral = {}, unbalanced = {}, broken_tension = {}, broken_shear = {}, overlap_rows = 0, overlap_max = 0}
+  local res = {mode = o.mode, boundary = kind, velocity = V, L0 = L0, A0 = A0, time = {}, strain = {}, stress = {},
+    lateral = {}, unbalanced = {}, bonds_intact = {}, broken_tension = {}, broken_shear = {}, overlap_rows = 0,
+    overlap_max = 0}
   local peak, peak_strain, peak_row = 0.0, 0.0, 0
   local stop = "max_steps"
   local taken = 0
@@ -235,6 +239,7 @@ function U.load(spec, opts)
     if o.record then demlab.record(row) end
     local k = #res.strain + 1
     res.strain[k], res.stress[k], res.lateral[k], res.unbalanced[k] = eps, sigma, lat, r.unbalanced_ratio
+    res.time[k], res.bonds_intact[k] = row.time, row.bonds_intact
     res.broken_tension[k], res.broken_shear[k] = row.broken_tension, row.broken_shear
     local mag = tension and sigma or -sigma
     if mag > peak then peak, peak_strain, peak_row = mag, eps, k end
@@ -263,14 +268,10 @@ function U.load(spec, opts)
   res.rows, res.steps, res.stop = n, taken, stop
   res.peak = tension and peak or -peak           -- signed, tension positive
   res.peak_strain, res.peak_row = peak_strain, peak_row
-  -- linear part: rows before the peak with |σ| in [0.1, 0.5] |σ_peak|
-  local idx = {}
-  for k = 1, peak_row do
-    local m = math.abs(res.stress[k])
-    if m >= 0.1 * peak and m <= 0.5 * peak then idx[#idx + 1] = k end
-  end
-  res.E = util.slope(res.strain, res.stress, idx)
-  res.nu = -util.slope(res.strain, res.lateral, idx)
+  local ex, why = demlab.extract{dim = dim, test = o.mode, series = {time = res.time, strain_axial = res.strain,
+    strain_lateral = res.lateral, stress_axial = res.stress, bonds_intact = res.bonds_intact}}
+  res.E_prime, res.nu_prime = ex and ex.E_prime or 0 / 0, ex and ex.nu_prime or 0 / 0
+  res.extract_note = why
   -- the certificate window: loaded rows (|σ| >= 10 % of the peak) up to the
   -- peak; before that the contact forces are near zero and the ratio means nothing
   local us, umax, nu_ = 0.0, 0.0, 0
@@ -282,9 +283,10 @@ function U.load(spec, opts)
   res.unbalanced_mean, res.unbalanced_max = nu_ > 0 and us / nu_ or 0 / 0, umax
   res.broken_tension_total = res.broken_tension[n] or 0
   res.broken_shear_total = res.broken_shear[n] or 0
-  util.say(label, "%s after %d steps (%d rows): peak %s at strain %.4g; slope %s, lateral ratio %.3f; " ..
-    "bonds broken %d tension / %d shear", stop, taken, n, util.si(res.peak, "Pa"), peak_strain, util.si(res.E, "Pa"),
-    res.nu, res.broken_tension_total, res.broken_shear_total)
+  util.say(label, "%s after %d steps (%d rows): peak %s at strain %.4g; E' %s, nu' %.3f; " ..
+    "bonds broken %d tension / %d shear", stop, taken, n, util.si(res.peak, "Pa"), peak_strain,
+    util.si(res.E_prime, "Pa"), res.nu_prime, res.broken_tension_total, res.broken_shear_total)
+  if why then util.say(label, "no E', nu': %s", why) end
   if res.overlap_rows > 0 then
     util.say(label, "FLAG: overlap deeper than the compression bound %.4g m in %d rows (deepest %.4g m)",
       overlap_bound, res.overlap_rows, res.overlap_max)
@@ -295,8 +297,7 @@ end
 -- Stores a result's summary in the run file under meta.<prefix>*.
 function U.record_summary(res, prefix)
   prefix = prefix or ""
-  for k, v in pairs{peak = res.peak, peak_strain = res.peak_strain, E_estimate = res.E, nu_estimate = res.nu,
-    velocity = res.velocity, L0 = res.L0, A0 = res.A0, loading_steps = res.steps, rows = res.rows,
+  for k, v in pairs{peak = res.peak, peak_strain = res.peak_strain, velocity = res.velocity, L0 = res.L0, A0 = res.A0, loading_steps = res.steps, rows = res.rows,
     broken_tension = res.broken_tension_total, broken_shear = res.broken_shear_total,
     overlap_flagged_rows = res.overlap_rows, overlap_max = res.overlap_max} do
     demlab.meta(prefix .. k, v)

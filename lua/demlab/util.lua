@@ -19,21 +19,6 @@ function util.mean(t, i0, i1)
   return n > 0 and s / n or 0 / 0
 end
 
--- Least-squares slope of y against x over the index list idx.
-function util.slope(x, y, idx)
-  local n = #idx
-  if n < 2 then return 0 / 0 end
-  local sx, sy = 0.0, 0.0
-  for _, i in ipairs(idx) do sx, sy = sx + x[i], sy + y[i] end
-  local mx, my = sx / n, sy / n
-  local sxy, sxx = 0.0, 0.0
-  for _, i in ipairs(idx) do
-    sxy = sxy + (x[i] - mx) * (y[i] - my)
-    sxx = sxx + (x[i] - mx) ^ 2
-  end
-  return sxx > 0 and sxy / sxx or 0 / 0
-end
-
 function util.clamp(x, lo, hi)
   if x < lo then return lo elseif x > hi then return hi end
   return x
