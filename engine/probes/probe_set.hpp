@@ -84,7 +84,9 @@ class ProbeSet {
   double read(const Simulation<D>& sim, ProbeId id) const;
 
   // owner tag, slots (kind, source, index, axis, quantity, particle ids,
-  // generation) and the free list; the index caches are rebuilt on use.
+  // generation) and the free list; the index caches are rebuilt on use. The
+  // tag is state too: a loaded set answers the ids the saved one gave, and
+  // two simulations built apart, both with probes, differ in it (digest).
   void serialize(Archive& ar);
 
  private:
