@@ -557,6 +557,7 @@ const luaL_Reg kFunctions[] = {
 
 int open_module(lua_State* L) {
   luaL_newlib(L, kFunctions);
+  add_extract(L, -1);
   lua_pushstring(L, kVersion);
   lua_setfield(L, -2, "version");
   lua_pushstring(L, kGitRevision);
@@ -577,6 +578,7 @@ void open_demlab(lua_State* L, RunContext* ctx) {
   lua_setfield(L, LUA_REGISTRYINDEX, kContextKey);
   register_simulation(L);
   register_thermal(L);
+  register_probes(L);
   luaL_requiref(L, "demlab", open_module, 1);  // package.loaded.demlab and the global
   lua_pop(L, 1);
   if (ctx->checkpoint) Checkpointing::install(L);  // journal every engine call
