@@ -102,7 +102,7 @@ target_compile_definitions(demlab_lua PRIVATE DEMLAB_SOURCE_DIR="${CMAKE_SOURCE_
 # --- studies: sampling plans, sweeps, calibration (above the engine) ---
 file(GLOB_RECURSE STUDY_SOURCES CONFIGURE_DEPENDS study/*.cpp)
 add_library(demlab_study STATIC ${STUDY_SOURCES})
-target_link_libraries(demlab_study PUBLIC demlab_reports demlab_materials demlab_engine PkgConfig::LUA)
+target_link_libraries(demlab_study PUBLIC demlab_lua demlab_reports demlab_materials demlab_engine PkgConfig::LUA)
 target_compile_definitions(demlab_study PRIVATE DEMLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # --- benchmarks: the throughput cases of `demlab bench` and the demlab side of bench/vs ---

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 
 #include "engine/core/error.hpp"
@@ -15,8 +16,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
+constexpr const char* kRulesKey = "demlab.sandbox";
+constexpr int kHookEvery = 100000;  // instructions between two budget checks
+
 int refused(lua_State* L, const char* call) {
-  return luaL_error(L, "%s is not allowed in a protocol (the sandbox); run with --unsafe-lua to allow it", call);
+  lua_getfield(L, LUA_REGISTRYINDEX, kRulesKey);
+  const auto* rules = static_cast<const SandboxRules*>(lua_touserdata(L, -1));
+  lua_pop(L, 1);
+  return luaL_error(L, "%s is not allowed in %s (the sandbox)%s", call, rules->who, rules->remedy);
 }
 // __index of the stand-in io, os and debug tables: names the call refused.
 int refused_field(lua_State* L) {
@@ -24,9 +31,14 @@ int refused_field(lua_State* L) {
   return refused(L, call.c_str());
 }
 
-int no_dofile(lua_State* L) { return refused(L, "dofile"); }
-int no_loadfile(lua_State* L) { return refused(L, "loadfile"); }
-int no_loadlib(lua_State* L) { return refused(L, "package.loadlib"); }
+// A refused global function: names itself (upvalue 1).
+int refused_call(lua_State* L) { return refused(L, lua_tostring(L, lua_upvalueindex(1))); }
+
+void set_refused(lua_State* L, const char* name) {
+  lua_pushstring(L, name);
+  lua_pushcclosure(L, refused_call, 1);
+  lua_setglobal(L, name);
+}
 
 // load(chunk [, name [, mode [, env]]]) with mode forced to text.
 int text_load(lua_State* L) {
@@ -99,10 +111,15 @@ void hook(lua_State* L, lua_Debug*) {
 
 }  // namespace
 
-void open_sandboxed_libs(lua_State* L) {
-  const luaL_Reg libs[] = {{LUA_GNAME, luaopen_base},          {LUA_LOADLIBNAME, luaopen_package},
-                           {LUA_STRLIBNAME, luaopen_string},  {LUA_TABLIBNAME, luaopen_table},
-                           {LUA_MATHLIBNAME, luaopen_math},   {LUA_UTF8LIBNAME, luaopen_utf8}};
+void open_sandboxed_libs(lua_State* L, const SandboxRules& rules) {
+  lua_pushlightuserdata(L, const_cast<SandboxRules*>(&rules));
+  lua_setfield(L, LUA_REGISTRYINDEX, kRulesKey);
+  std::vector<luaL_Reg> libs = {{LUA_GNAME, luaopen_base},
+                                {LUA_STRLIBNAME, luaopen_string},
+                                {LUA_TABLIBNAME, luaopen_table},
+                                {LUA_MATHLIBNAME, luaopen_math}};
+  if (rules.modules) libs.push_back({LUA_LOADLIBNAME, luaopen_package});
+  if (rules.utf8) libs.push_back({LUA_UTF8LIBNAME, luaopen_utf8});
   for (const luaL_Reg& lib : libs) {
     luaL_requiref(L, lib.name, lib.func, 1);
     lua_pop(L, 1);
@@ -118,16 +135,24 @@ void open_sandboxed_libs(lua_State* L) {
     lua_setmetatable(L, -2);
     lua_setglobal(L, lib);
   }
-  lua_pushcfunction(L, no_dofile);
-  lua_setglobal(L, "dofile");
-  lua_pushcfunction(L, no_loadfile);
-  lua_setglobal(L, "loadfile");
-  lua_getglobal(L, "load");
-  lua_pushcclosure(L, text_load, 1);
-  lua_setglobal(L, "load");
+  set_refused(L, "dofile");
+  set_refused(L, "loadfile");
+  if (!rules.collectgarbage) set_refused(L, "collectgarbage");
+  if (rules.load) {
+    lua_getglobal(L, "load");
+    lua_pushcclosure(L, text_load, 1);
+    lua_setglobal(L, "load");
+  } else {
+    set_refused(L, "load");
+  }
+  if (!rules.modules) {
+    set_refused(L, "require");
+    return;
+  }
   // package: the preload searcher and ours; no C loading, no path.
   lua_getglobal(L, "package");
-  lua_pushcfunction(L, no_loadlib);
+  lua_pushstring(L, "package.loadlib");
+  lua_pushcclosure(L, refused_call, 1);
   lua_setfield(L, -2, "loadlib");
   lua_pushstring(L, "");
   lua_setfield(L, -2, "cpath");
@@ -140,6 +165,49 @@ void open_sandboxed_libs(lua_State* L) {
   lua_rawseti(L, -2, 2);
   lua_setfield(L, -3, "searchers");
   lua_pop(L, 2);  // old searchers, package
+}
+
+BudgetedState::BudgetedState(const SandboxRules& rules, Budget budget) : budget_(budget) {
+  L_ = lua_newstate(&BudgetedState::alloc, this);  // in the body: alloc reads the members
+  if (!L_) simulation_error("cannot create a Lua state (out of memory)");
+  open_sandboxed_libs(L_, rules);
+}
+
+BudgetedState::~BudgetedState() { lua_close(L_); }
+
+bool BudgetedState::pcall_limited() {
+  limited_ = true;
+  instructions_ = 0;
+  lua_sethook(L_, &BudgetedState::count_hook, LUA_MASKCOUNT, kHookEvery);
+  const bool ok = lua_pcall(L_, 0, 1, 0) == LUA_OK;
+  lua_sethook(L_, nullptr, 0, 0);
+  limited_ = false;
+  return ok;
+}
+
+void* BudgetedState::alloc(void* ud, void* ptr, std::size_t osize, std::size_t nsize) {
+  auto* self = static_cast<BudgetedState*>(ud);
+  const std::size_t old = ptr ? osize : 0;
+  if (nsize == 0) {
+    std::free(ptr);
+    self->used_ -= old;
+    return nullptr;
+  }
+  if (self->limited_ && nsize > old && self->used_ - old + nsize > self->budget_.memory)
+    return nullptr;  // Lua raises "not enough memory"
+  void* p = std::realloc(ptr, nsize);
+  if (p) self->used_ = self->used_ - old + nsize;
+  return p;
+}
+
+void BudgetedState::count_hook(lua_State* L, lua_Debug*) {
+  void* ud = nullptr;
+  lua_getallocf(L, &ud);
+  auto* self = static_cast<BudgetedState*>(ud);
+  self->instructions_ += kHookEvery;
+  if (self->instructions_ > self->budget_.instructions)
+    luaL_error(L, "stopped after %d million instructions (%s; is there a runaway loop?)",
+               static_cast<int>(self->budget_.instructions / 1000000), self->budget_.runaway);
 }
 
 std::string checked_read_path(const RunContext& ctx, const std::string& path, const std::string& what) {

@@ -4,10 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 
 #include "engine/core/error.hpp"
+#include "lua/sandbox.hpp"
 #include "study/micro_groups.hpp"
 
 namespace demlab {
@@ -15,77 +15,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A study file is a declaration, so running it gets a budget: a runaway loop
-// or a huge string ends in an error naming the file instead of a hung sweep
-// or an exhausted machine. Generous for any table a study declares (the
-// shipped ones take a few thousand instructions and a few hundred KB).
-constexpr int kHookEvery = 100000;                   // instructions between hook calls
-constexpr long kInstructionLimit = 100000000;        // about a second
-constexpr std::size_t kMemoryLimit = 256u << 20;     // bytes while the chunk runs
-
-// Owns a Lua state with only the harmless libraries, its allocation capped
-// while the chunk runs (limit_memory) and its instructions counted.
-class BareLua {
- public:
-  BareLua() {
-    L_ = lua_newstate(&BareLua::alloc, this);  // in the body: alloc reads the members below
-    if (!L_) simulation_error("cannot create a Lua state (out of memory)");
-    const luaL_Reg libs[] = {{"_G", luaopen_base}, {LUA_STRLIBNAME, luaopen_string},
-                             {LUA_TABLIBNAME, luaopen_table}, {LUA_MATHLIBNAME, luaopen_math}};
-    for (const luaL_Reg& lib : libs) {
-      luaL_requiref(L_, lib.name, lib.func, 1);
-      lua_pop(L_, 1);
-    }
-    for (const char* unsafe : {"dofile", "loadfile", "load", "require", "collectgarbage"}) {
-      lua_pushnil(L_);
-      lua_setglobal(L_, unsafe);
-    }
-  }
-  ~BareLua() { lua_close(L_); }
-  lua_State* get() { return L_; }
-
-  // Runs the chunk on the stack top under the budget; false and the message on the stack on failure.
-  bool pcall_limited() {
-    limited_ = true;
-    instructions_ = 0;
-    lua_sethook(L_, &BareLua::count_hook, LUA_MASKCOUNT, kHookEvery);
-    const bool ok = lua_pcall(L_, 0, 1, 0) == LUA_OK;
-    lua_sethook(L_, nullptr, 0, 0);
-    // The fields are then read outside any protected call, where a Lua
-    // memory error would abort: the limit is for the chunk only.
-    limited_ = false;
-    return ok;
-  }
-
- private:
-  static void* alloc(void* ud, void* ptr, std::size_t osize, std::size_t nsize) {
-    auto* self = static_cast<BareLua*>(ud);
-    const std::size_t old = ptr ? osize : 0;
-    if (nsize == 0) {
-      std::free(ptr);
-      self->used_ -= old;
-      return nullptr;
-    }
-    if (self->limited_ && nsize > old && self->used_ - old + nsize > kMemoryLimit) return nullptr;  // Lua raises "not enough memory"
-    void* p = std::realloc(ptr, nsize);
-    if (p) self->used_ = self->used_ - old + nsize;
-    return p;
-  }
-  static void count_hook(lua_State* L, lua_Debug*) {
-    void* ud = nullptr;
-    lua_getallocf(L, &ud);
-    auto* self = static_cast<BareLua*>(ud);
-    self->instructions_ += kHookEvery;
-    if (self->instructions_ > kInstructionLimit)
-      luaL_error(L, "stopped after %d million instructions (a study file declares a table; is there a runaway loop?)",
-                 static_cast<int>(kInstructionLimit / 1000000));
-  }
-
-  bool limited_ = false;
-  std::size_t used_ = 0;
-  long instructions_ = 0;
-  lua_State* L_ = nullptr;
-};
+// A study file is a declaration: the strictest sandbox, and a budget
+// generous for any table a study declares (the shipped ones take a few
+// thousand instructions and a few hundred KB).
+constexpr lua::Budget kStudyBudget{100000000,  // instructions, about a second
+                                   256u << 20,  // bytes while the chunk runs
+                                   "a study file declares a table"};
 
 std::string type_of(lua_State* L, int idx) { return luaL_typename(L, idx); }
 
@@ -162,7 +97,7 @@ Factor factor_at(lua_State* L, int idx, const std::string& name, const std::stri
 Study read_study_file(const std::string& path) {
   const std::string where = "study file '" + path + "'";
   if (!exists_checked(path, where, "the study file")) input_error(where, ": no such file");
-  BareLua lua;
+  lua::BudgetedState lua(lua::kStudyFileSandbox, kStudyBudget);
   lua_State* L = lua.get();
   if (luaL_loadfilex(L, path.c_str(), "t") != LUA_OK || !lua.pcall_limited()) {
     // error() may raise any value, or a string without the position (level 0).

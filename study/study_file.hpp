@@ -16,8 +16,9 @@
 //     specimen_seed = 1,                               -- optional, default: seed (one packing for all samples)
 //   }
 //
-// Paths are relative to the study file. The file runs in a Lua state with
-// only the base, string, table and math libraries. Every field is checked;
+// Paths are relative to the study file. The file runs in the strictest
+// sandbox (lua/sandbox.hpp: the base, string, table and math libraries) under
+// a budget of instructions and memory. Every field is checked;
 // an unknown one is an error naming the file and the field.
 #include <cstdint>
 #include <map>

@@ -79,5 +79,29 @@ TEST_F(StudyFile, MistakesAreNamed) {
   EXPECT_THAT(error_of("os.execute('true') return {}"), HasSubstr("os"));  // no os library
 }
 
+// The study sandbox (lua/sandbox.hpp, kStudyFileSandbox): every refused call
+// is named with the file and the line it stands on; the budget stops a
+// runaway loop and a huge string.
+TEST_F(StudyFile, SandboxRefusalsNameFileAndLine) {
+  const std::string at = (dir_ / "study.lua").string() + ":2: ";
+  const std::string tail = " is not allowed in a study file (the sandbox)";
+  EXPECT_THAT(error_of("local x = 1\nos.execute('true')\nreturn {}"), HasSubstr(at + "os.execute" + tail));
+  EXPECT_THAT(error_of("local x = 1\nlocal f = io.open('/etc/passwd')\nreturn {}"), HasSubstr(at + "io.open" + tail));
+  EXPECT_THAT(error_of("local x = 1\nrequire('demlab')\nreturn {}"), HasSubstr(at + "require" + tail));
+  EXPECT_THAT(error_of("local x = 1\nload('return 1')\nreturn {}"), HasSubstr(at + "load" + tail));
+  EXPECT_THAT(error_of("local x = 1\ndofile('x.lua')\nreturn {}"), HasSubstr(at + "dofile" + tail));
+  EXPECT_THAT(error_of("local x = 1\nlocal d = debug.getinfo(1)\nreturn {}"), HasSubstr(at + "debug.getinfo" + tail));
+  EXPECT_THAT(error_of("local x = 1\ncollectgarbage('stop')\nreturn {}"), HasSubstr(at + "collectgarbage" + tail));
+  EXPECT_THAT(error_of("return { n = utf8.char(72) }"), HasSubstr("utf8"));  // no utf8 library either
+}
+
+TEST_F(StudyFile, BudgetStopsRunawayLoopAndHugeString) {
+  EXPECT_THAT(error_of("while true do end"), HasSubstr("stopped after 100 million instructions (a study file declares a table"));
+  EXPECT_THAT(error_of("local s = string.rep('x', 300 * 1024 * 1024) return {}"), HasSubstr("not enough memory"));
+  // The budget is per file: a normal study still reads after a stopped one.
+  const std::string ok = R"(return { protocols = { c = "c.lua" }, vary = { kt_knc = {0.1, 1} }, samples = 4, seed = 1 })";
+  EXPECT_EQ(read_study_file(write(ok)).samples, 4);
+}
+
 }  // namespace
 }  // namespace demlab
