@@ -46,36 +46,28 @@ void push_params(lua_State* L, const LawParams& p) {
 }
 
 void push_material(lua_State* L, const MaterialFile& m) {
-  lua_createtable(L, 0, 12);
-  auto str = [&](const char* k, const std::string& v) {
-    lua_pushstring(L, v.c_str());
-    lua_setfield(L, -2, k);
-  };
-  auto num = [&](const char* k, double v) {
-    lua_pushnumber(L, v);
-    lua_setfield(L, -2, k);
-  };
-  str("name", m.name);
-  str("description", m.description);
-  str("law", m.law);
-  str("source", m.source);
-  str("notes", m.notes);
-  str("file", m.file);
-  num("density", m.density);
-  num("reference_radius", m.reference_radius);
+  TableWriter t(L, 12);
+  t.text("name", m.name)
+      .text("description", m.description)
+      .text("law", m.law)
+      .text("source", m.source)
+      .text("notes", m.notes)
+      .text("file", m.file)
+      .number("density", m.density)
+      .number("reference_radius", m.reference_radius);
   push_params(L, m.params);
-  lua_setfield(L, -2, "params");
+  t.set("params");
   if (!m.params_3d.empty()) {
     push_params(L, m.params_3d);
-    lua_setfield(L, -2, "params_3d");
+    t.set("params_3d");
   }
-  lua_createtable(L, 0, 5);
-  num("E", m.macro.E);
-  num("nu", m.macro.nu);
-  num("sigma_c", m.macro.sigma_c);
-  num("sigma_t", m.macro.sigma_t);
-  num("E_tension", std::isnan(m.macro.E_tension) ? m.macro.E : m.macro.E_tension);
-  lua_setfield(L, -2, "macro");
+  TableWriter(L, 5)
+      .number("E", m.macro.E)
+      .number("nu", m.macro.nu)
+      .number("sigma_c", m.macro.sigma_c)
+      .number("sigma_t", m.macro.sigma_t)
+      .number("E_tension", std::isnan(m.macro.E_tension) ? m.macro.E : m.macro.E_tension);
+  t.set("macro");
 }
 
 // A name resolves to <materials>/<name>.json unless it is an existing path.
@@ -219,32 +211,6 @@ int sample_radii_l(lua_State* L) {
   return 1;
 }
 
-template <int D>
-void push_positions(lua_State* L, const std::vector<typename Dim<D>::Vec>& pos) {
-  lua_createtable(L, static_cast<int>(pos.size()), 0);
-  for (size_t k = 0; k < pos.size(); ++k) {
-    push_vec(L, pos[k]);
-    lua_rawseti(L, -2, static_cast<lua_Integer>(k + 1));
-  }
-}
-
-template <int D>
-Box<D> box_field(lua_State* L, int idx, const std::string& ctx) {
-  lua_getfield(L, idx, "box");
-  const int bt = lua_gettop(L);
-  Box<D> box;
-  try {
-    check_table(L, bt, ctx + ": box");
-    box.lo = vec_field<D>(L, bt, "lo", ctx + ".box");
-    box.hi = vec_field<D>(L, bt, "hi", ctx + ".box");
-  } catch (...) {
-    lua_settop(L, bt - 1);
-    throw;
-  }
-  lua_pop(L, 1);
-  return box;
-}
-
 int box_dim(lua_State* L, int idx, const std::string& ctx) {
   lua_getfield(L, idx, "box");
   int d = 0;
@@ -272,12 +238,12 @@ int place_random_l(lua_State* L) {
   const std::string shape = string_field_or(L, 1, "shape", "box", ctx);
   if (dim == 2) {
     if (shape != "box") input_error(ctx, ": shape '", shape, "' in 2D, expected 'box'");
-    push_positions<2>(L, place_random<2>(box_field<2>(L, 1, ctx), radii, rng, attempts));
+    push_vecs(L, place_random<2>(box_field<2>(L, 1, ctx), radii, rng, attempts));
   } else if (shape == "cylinder") {
-    push_positions<3>(L, place_random_cylinder(box_field<3>(L, 1, ctx), radii, rng, attempts));
+    push_vecs(L, place_random_cylinder(box_field<3>(L, 1, ctx), radii, rng, attempts));
   } else {
     if (shape != "box") input_error(ctx, ": shape = '", shape, "', expected 'box' or 'cylinder'");
-    push_positions<3>(L, place_random<3>(box_field<3>(L, 1, ctx), radii, rng, attempts));
+    push_vecs(L, place_random<3>(box_field<3>(L, 1, ctx), radii, rng, attempts));
   }
   return 1;
 }
@@ -290,8 +256,8 @@ int lattice_l(lua_State* L) {
   const int dim = box_dim(L, 1, ctx);
   const double r = number_field(L, 1, "r", ctx);
   const bool close = bool_field_or(L, 1, "close_packed", false, ctx);
-  if (dim == 2) push_positions<2>(L, lattice<2>(box_field<2>(L, 1, ctx), r, close));
-  else push_positions<3>(L, lattice<3>(box_field<3>(L, 1, ctx), r, close));
+  if (dim == 2) push_vecs(L, lattice<2>(box_field<2>(L, 1, ctx), r, close));
+  else push_vecs(L, lattice<3>(box_field<3>(L, 1, ctx), r, close));
   return 1;
 }
 
@@ -511,19 +477,14 @@ int read_snapshot(lua_State* L) {
   if (at < 0 || at >= n)
     input_error("read_snapshot: index ", k, " out of range: run file '", path, "' has ", n, " snapshot(s)");
   const Snapshot& s = run.snapshots[at];
-  lua_createtable(L, 0, 7);
-  lua_pushinteger(L, static_cast<lua_Integer>(s.step));
-  lua_setfield(L, -2, "step");
-  lua_pushnumber(L, s.time);
-  lua_setfield(L, -2, "time");
-  lua_pushinteger(L, s.dim);
-  lua_setfield(L, -2, "dim");
+  TableWriter t(L, 7);
+  t.integer("step", s.step).number("time", s.time).integer("dim", s.dim);
   push_numbers(L, s.r);
-  lua_setfield(L, -2, "r");
+  t.set("r");
   push_numbers(L, s.x);
-  lua_setfield(L, -2, "x");
+  t.set("x");
   push_numbers(L, s.v);
-  lua_setfield(L, -2, "v");
+  t.set("v");
   lua_newtable(L);
   for (const auto& [name, values] : s.fields) {
     push_numbers(L, values);
@@ -576,7 +537,6 @@ void open_demlab(lua_State* L, RunContext* ctx) {
   lua_pushlightuserdata(L, ctx);
   lua_setfield(L, LUA_REGISTRYINDEX, kContextKey);
   register_simulation(L);
-  register_thermal(L);
   luaL_requiref(L, "demlab", open_module, 1);  // package.loaded.demlab and the global
   lua_pop(L, 1);
   if (ctx->checkpoint) Checkpointing::install(L);  // journal every engine call

@@ -1,11 +1,11 @@
 // The "demlab.Simulation" userdata: construction, set-up, stepping and
-// measurement methods. Each Lua method is a guarded<> C function that reads
-// its arguments, then dispatches to a template over the dimension.
+// measurement methods, one row each in kMethods (lua/bind_common.hpp): the
+// one-call accessors declared in their row, the others as templates over the
+// dimension below.
 #include <cmath>
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 
+#include "engine/io/particle_file.hpp"
 #include "engine/io/snapshot.hpp"
 #include "engine/sim/measure.hpp"
 #include "engine/specimen/generate.hpp"
@@ -13,32 +13,24 @@
 #include "lua/checkpoint.hpp"
 #include "lua/sandbox.hpp"
 #include "lua/guarded.hpp"
-#include "lua/lua_util.hpp"
-#include "lua/sim_handle.hpp"
 
 namespace demlab::lua {
 namespace {
 
+// Adds the particles; returns the index of the first and the count to Lua.
 template <int D>
-using VecD = typename Dim<D>::Vec;
-
-SimHandle& self(lua_State* L) { return check_simulation(L, 1); }
-
-int check_index(int64_t i, int n, const char* kind) {
-  if (i < 0 || i >= n) input_error(kind, " index ", i, " out of range [0, ", n, ")");
-  return static_cast<int>(i);
+int push_added(lua_State* L, Simulation<D>& s, const std::vector<VecD<D>>& x, const std::vector<double>& r, int mat) {
+  const int first = s.particles().size();
+  for (size_t k = 0; k < x.size(); ++k) s.add_particle(x[k], r[k], mat);
+  lua_pushinteger(L, first);
+  lua_pushinteger(L, static_cast<lua_Integer>(x.size()));
+  return 2;
 }
-
-#define DISPATCH(name)                                                          \
-  int name(lua_State* L) {                                                      \
-    SimHandle& h = self(L);                                                     \
-    return h.dim == 2 ? name##_<2>(L, *h.s2) : name##_<3>(L, *h.s3);            \
-  }
 
 // --- materials ---
 
 template <int D>
-int add_material_(lua_State* L, Simulation<D>& s) {
+int add_material(lua_State* L, Simulation<D>& s) {
   const std::string ctx = "add_material";
   check_table(L, 2, ctx);
   check_keys(L, 2, {"name", "density", "law", "params"}, ctx);
@@ -51,19 +43,16 @@ int add_material_(lua_State* L, Simulation<D>& s) {
   lua_pushinteger(L, s.add_material(m));
   return 1;
 }
-DISPATCH(add_material)
 
 // sim:set_interaction(material_a, material_b, {law =, params =}): the law of
 // contacts between two different materials (same-material pairs use their own).
 template <int D>
-int set_interaction_(lua_State* L, Simulation<D>& s) {
+int set_interaction(lua_State* L, Simulation<D>& s) {
   const int n = static_cast<int>(s.materials().size());
   int mats[2];
-  for (int k = 0; k < 2; ++k) {
-    const int64_t m = to_integer(L, 2 + k, k == 0 ? "set_interaction: material_a" : "set_interaction: material_b");
-    if (m < 0 || m >= n) input_error("set_interaction: material index ", m, " out of range [0, ", n, ")");
-    mats[k] = static_cast<int>(m);
-  }
+  for (int k = 0; k < 2; ++k)
+    mats[k] = check_index(to_integer(L, 2 + k, k == 0 ? "set_interaction: material_a" : "set_interaction: material_b"),
+                          n, "set_interaction: material");
   const std::string ctx = cat("set_interaction '", s.materials()[mats[0]].name, "' and '", s.materials()[mats[1]].name, "'");
   check_table(L, 4, ctx);
   check_keys(L, 4, {"law", "params"}, ctx);
@@ -72,137 +61,42 @@ int set_interaction_(lua_State* L, Simulation<D>& s) {
   s.set_interaction(mats[0], mats[1], law, law_params_field(L, 4, ctx));
   return 0;
 }
-DISPATCH(set_interaction)
-
-template <int D>
-int material_index_(lua_State* L, Simulation<D>& s) {
-  const int k = s.material_index(to_string(L, 2, "material_index: name"));
-  if (k < 0) lua_pushnil(L); else lua_pushinteger(L, k);
-  return 1;
-}
-DISPATCH(material_index)
-
-template <int D>
-int set_particle_material_(lua_State* L, Simulation<D>& s) {
-  const int mat = static_cast<int>(to_integer(L, 3, "set_particle_material: material"));
-  const std::vector<int> ids = members(L, 2, s, "set_particle_material: particles");
-  for (int i : ids) s.set_particle_material(i, mat);
-  return 0;
-}
-DISPATCH(set_particle_material)
 
 // --- particles ---
 
 template <int D>
-int add_particle_(lua_State* L, Simulation<D>& s) {
-  const VecD<D> x = to_vec<D>(L, 2, "add_particle: position");
-  const double r = to_finite(L, 3, "add_particle: radius");
-  const int mat = static_cast<int>(to_integer(L, 4, "add_particle: material"));
-  lua_pushinteger(L, s.add_particle(x, r, mat));
-  return 1;
-}
-DISPATCH(add_particle)
-
-template <int D>
-int add_particles_(lua_State* L, Simulation<D>& s) {
+int add_particles(lua_State* L, Simulation<D>& s) {
   const std::string ctx = "add_particles";
   check_table(L, 2, ctx);
   check_keys(L, 2, {"positions", "radii", "material"}, ctx);
   const int mat = static_cast<int>(number_field(L, 2, "material", ctx));
-  lua_getfield(L, 2, "radii");
-  std::vector<double> radii = to_numbers(L, -1, ctx + ": radii");
-  lua_pop(L, 1);
-  lua_getfield(L, 2, "positions");
-  check_table(L, -1, ctx + ": positions");
-  const size_t n = lua_rawlen(L, -1);
-  if (n != radii.size()) {
-    lua_pop(L, 1);
-    input_error(ctx, ": ", n, " positions but ", radii.size(), " radii");
-  }
-  std::vector<VecD<D>> pos(n);
-  for (size_t k = 0; k < n; ++k) {
-    lua_rawgeti(L, -1, static_cast<lua_Integer>(k + 1));
-    try {
-      pos[k] = to_vec<D>(L, -1, cat(ctx, ": positions[", k + 1, "]"));
-    } catch (...) {
-      lua_pop(L, 2);
-      throw;
-    }
-    lua_pop(L, 1);
-  }
-  lua_pop(L, 1);
-  const int first = s.particles().size();
-  for (size_t k = 0; k < n; ++k) s.add_particle(pos[k], radii[k], mat);
-  lua_pushinteger(L, first);
-  lua_pushinteger(L, static_cast<lua_Integer>(n));
-  return 2;
+  const std::vector<double> radii = with_field(L, 2, "radii", [&](int t) { return to_numbers(L, t, ctx + ": radii"); });
+  const std::vector<VecD<D>> pos = with_field(L, 2, "positions", [&](int t) {
+    check_table(L, t, ctx + ": positions");
+    const size_t n = lua_rawlen(L, t);
+    if (n != radii.size()) input_error(ctx, ": ", n, " positions but ", radii.size(), " radii");
+    std::vector<VecD<D>> out(n);
+    for (size_t k = 0; k < n; ++k)
+      out[k] = with_index(L, t, k + 1, [&](int v) { return to_vec<D>(L, v, cat(ctx, ": positions[", k + 1, "]")); });
+    return out;
+  });
+  return push_added(L, s, pos, radii, mat);
 }
-DISPATCH(add_particles)
 
-// A whitespace file, one particle per line: x y r (2D) or x y z r (3D); '#' starts a comment.
+// sim:read_particles(file, material): a particle file (engine/io/particle_file.hpp).
 template <int D>
-int read_particles_(lua_State* L, Simulation<D>& s) {
+int read_particles(lua_State* L, Simulation<D>& s) {
   const std::string path = checked_read_path(context(L), to_string(L, 2, "read_particles: file"), "sim:read_particles");
   const int mat = static_cast<int>(to_integer(L, 3, "read_particles: material"));
-  std::ifstream in(path);
-  if (!in) input_error("particle file '", path, "': cannot open it (missing or unreadable)");
-  std::vector<std::pair<VecD<D>, double>> rows;
-  std::string line;
-  int lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    const size_t hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    std::istringstream is(line);
-    std::vector<double> v;
-    std::string tok;
-    while (is >> tok) {
-      try {
-        size_t used = 0;
-        v.push_back(std::stod(tok, &used));
-        if (used != tok.size()) throw std::invalid_argument(tok);
-      } catch (const std::exception&) {
-        input_error(path, ":", lineno, ": '", tok, "' is not a number");
-      }
-    }
-    if (v.empty()) continue;
-    if (static_cast<int>(v.size()) != D + 1)
-      input_error(path, ":", lineno, ": expected ", D + 1, " numbers (", D == 2 ? "x y r" : "x y z r", "), got ",
-                  v.size());
-    VecD<D> x;
-    for (int c = 0; c < D; ++c) x[c] = v[c];
-    if (!x.allFinite() || !(v[D] > 0.0) || !std::isfinite(v[D]))
-      input_error(path, ":", lineno, ": expected finite coordinates and a radius > 0");
-    rows.emplace_back(x, v[D]);
-  }
-  if (rows.empty()) input_error("particle file '", path, "': no particles in it");
-  const int first = s.particles().size();
-  for (const auto& [x, r] : rows) s.add_particle(x, r, mat);
-  lua_pushinteger(L, first);
-  lua_pushinteger(L, static_cast<lua_Integer>(rows.size()));
-  return 2;
+  const ParticleRows<D> rows = read_particle_file<D>(path);
+  return push_added(L, s, rows.x, rows.r, mat);
 }
-DISPATCH(read_particles)
 
-// Random radii and non-overlapping random positions in a box (or a cylinder in 3D).
-template <int D>
-int generate_(lua_State* L, Simulation<D>& s) {
-  const std::string ctx = "generate";
-  check_table(L, 2, ctx);
-  check_keys(L, 2, {"n", "radius", "box", "shape", "seed", "material", "attempts"}, ctx);
-  const int n = static_cast<int>(number_field(L, 2, "n", ctx));
-  const int mat = static_cast<int>(number_field(L, 2, "material", ctx));
-  const uint64_t seed = static_cast<uint64_t>(number_field_or(L, 2, "seed", 1, ctx));
-  const int attempts = static_cast<int>(number_field_or(L, 2, "attempts", 2000, ctx));
-  const std::string shape = string_field_or(L, 2, "shape", "box", ctx);
-  RadiusDistribution dist;
-  lua_getfield(L, 2, "radius");
-  if (!lua_istable(L, -1)) {
-    lua_pop(L, 1);
-    input_error(ctx, ": field 'radius' expected a table {min=, max=[, mean=, sd=]}");
-  }
-  const int rt = lua_gettop(L);
-  try {
+// The field 'radius' of generate's options: {min =, max = [, mean =, sd =, dist =]}.
+RadiusDistribution radius_field(lua_State* L, int idx, const std::string& ctx) {
+  return with_field(L, idx, "radius", [&](int rt) {
+    if (!lua_istable(L, rt)) input_error(ctx, ": field 'radius' expected a table {min=, max=[, mean=, sd=]}");
+    RadiusDistribution dist;
     check_keys(L, rt, {"min", "max", "mean", "sd", "dist"}, ctx + ".radius");
     const std::string kind = string_field_or(L, rt, "dist", has_field(L, rt, "sd") ? "normal" : "uniform", ctx);
     if (kind != "uniform" && kind != "normal")
@@ -214,23 +108,23 @@ int generate_(lua_State* L, Simulation<D>& s) {
       dist.mean = number_field(L, rt, "mean", ctx + ".radius");
       dist.sd = number_field(L, rt, "sd", ctx + ".radius");
     }
-  } catch (...) {
-    lua_settop(L, rt - 1);
-    throw;
-  }
-  lua_pop(L, 1);
-  lua_getfield(L, 2, "box");
-  const int bt = lua_gettop(L);
-  Box<D> box;
-  try {
-    check_table(L, bt, ctx + ": box");
-    box.lo = vec_field<D>(L, bt, "lo", ctx + ".box");
-    box.hi = vec_field<D>(L, bt, "hi", ctx + ".box");
-  } catch (...) {
-    lua_settop(L, bt - 1);
-    throw;
-  }
-  lua_pop(L, 1);
+    return dist;
+  });
+}
+
+// Random radii and non-overlapping random positions in a box (or a cylinder in 3D).
+template <int D>
+int generate(lua_State* L, Simulation<D>& s) {
+  const std::string ctx = "generate";
+  check_table(L, 2, ctx);
+  check_keys(L, 2, {"n", "radius", "box", "shape", "seed", "material", "attempts"}, ctx);
+  const int n = static_cast<int>(number_field(L, 2, "n", ctx));
+  const int mat = static_cast<int>(number_field(L, 2, "material", ctx));
+  const uint64_t seed = static_cast<uint64_t>(number_field_or(L, 2, "seed", 1, ctx));
+  const int attempts = static_cast<int>(number_field_or(L, 2, "attempts", 2000, ctx));
+  const std::string shape = string_field_or(L, 2, "shape", "box", ctx);
+  const RadiusDistribution dist = radius_field(L, 2, ctx);
+  const Box<D> box = box_field<D>(L, 2, ctx);
   Rng rng(seed);
   const std::vector<double> radii = sample_radii(n, dist, rng);
   std::vector<VecD<D>> pos;
@@ -245,58 +139,28 @@ int generate_(lua_State* L, Simulation<D>& s) {
   } else {
     input_error(ctx, ": shape = '", shape, "', expected 'box' or 'cylinder'");
   }
-  const int first = s.particles().size();
-  for (size_t k = 0; k < pos.size(); ++k) s.add_particle(pos[k], radii[k], mat);
-  lua_pushinteger(L, first);
-  lua_pushinteger(L, static_cast<lua_Integer>(pos.size()));
-  return 2;
+  return push_added(L, s, pos, radii, mat);
 }
-DISPATCH(generate)
 
 template <int D>
-int count_(lua_State* L, Simulation<D>& s) {
-  lua_pushinteger(L, s.particles().size());
-  return 1;
-}
-DISPATCH(count)
-
-template <int D>
-int particle_(lua_State* L, Simulation<D>& s) {
+int particle(lua_State* L, Simulation<D>& s) {
   const auto& p = s.particles();
   const int i = check_index(to_integer(L, 2, "particle: index"), p.size(), "particle");
-  lua_createtable(L, 0, 8);
-  push_vec(L, p.x[i]);
-  lua_setfield(L, -2, "x");
-  push_vec(L, p.v[i]);
-  lua_setfield(L, -2, "v");
-  lua_pushnumber(L, p.r[i]);
-  lua_setfield(L, -2, "r");
-  lua_pushnumber(L, p.m[i]);
-  lua_setfield(L, -2, "m");
-  lua_pushinteger(L, p.material[i]);
-  lua_setfield(L, -2, "material");
-  lua_pushinteger(L, p.group[i]);
-  lua_setfield(L, -2, "group");
-  lua_pushboolean(L, p.is_fixed(i));
-  lua_setfield(L, -2, "fixed");
-  lua_pushinteger(L, p.id[i]);
-  lua_setfield(L, -2, "id");
+  TableWriter(L, 8)
+      .vec("x", p.x[i])
+      .vec("v", p.v[i])
+      .number("r", p.r[i])
+      .number("m", p.m[i])
+      .integer("material", p.material[i])
+      .integer("group", p.group[i])
+      .boolean("fixed", p.is_fixed(i))
+      .integer("id", p.id[i]);
   return 1;
 }
-DISPATCH(particle)
-
-template <int D>
-int set_velocity_(lua_State* L, Simulation<D>& s) {
-  const VecD<D> v = to_vec<D>(L, 3, "set_velocity: velocity");
-  const std::vector<int> ids = members(L, 2, s, "set_velocity: particles");
-  for (int i : ids) s.particles().v[i] = v;
-  return 0;
-}
-DISPATCH(set_velocity)
 
 // sim:select{box = {lo = {...}, hi = {...}}} or sim:select(function(x, r, i) return ... end)
 template <int D>
-int select_(lua_State* L, Simulation<D>& s) {
+int select(lua_State* L, Simulation<D>& s) {
   const auto& p = s.particles();
   if (lua_isfunction(L, 2)) {
     lua_newtable(L);  // result, index 3
@@ -319,71 +183,30 @@ int select_(lua_State* L, Simulation<D>& s) {
   const std::string ctx = "select";
   check_table(L, 2, ctx);
   check_keys(L, 2, {"box"}, ctx);
-  lua_getfield(L, 2, "box");
-  const int bt = lua_gettop(L);
-  VecD<D> lo, hi;
-  try {
-    check_table(L, bt, ctx + ": box");
-    lo = vec_field<D>(L, bt, "lo", ctx + ".box");
-    hi = vec_field<D>(L, bt, "hi", ctx + ".box");
-  } catch (...) {
-    lua_settop(L, bt - 1);
-    throw;
-  }
-  lua_pop(L, 1);
+  const Box<D> box = box_field<D>(L, 2, ctx);
   std::vector<int> out;
   for (int i = 0; i < p.size(); ++i)
-    if ((p.x[i].array() >= lo.array()).all() && (p.x[i].array() <= hi.array()).all()) out.push_back(i);
+    if ((p.x[i].array() >= box.lo.array()).all() && (p.x[i].array() <= box.hi.array()).all()) out.push_back(i);
   push_integers(L, out);
   return 1;
 }
-DISPATCH(select)
 
 template <int D>
-int bounds_(lua_State* L, Simulation<D>& s) {
+int bounds(lua_State* L, Simulation<D>& s) {
   std::vector<int> ids;
   if (!lua_isnoneornil(L, 2)) ids = members(L, 2, s, "bounds: particles");
   if (s.particles().size() == 0 || (!lua_isnoneornil(L, 2) && ids.empty())) input_error("bounds: no particles");
   VecD<D> lo, hi;
-  bounds(s, ids, lo, hi);
+  demlab::bounds(s, ids, lo, hi);
   push_vec(L, lo);
   push_vec(L, hi);
   return 2;
 }
-DISPATCH(bounds)
-
-template <int D>
-int mean_position_(lua_State* L, Simulation<D>& s) {
-  const std::vector<int> ids = members(L, 2, s, "mean_position: particles");
-  if (ids.empty()) input_error("mean_position: no particles");
-  push_vec(L, mean_position(s, ids));
-  return 1;
-}
-DISPATCH(mean_position)
-
-template <int D>
-int positions_(lua_State* L, Simulation<D>& s) {
-  const auto& p = s.particles();
-  lua_createtable(L, p.size(), 0);
-  for (int i = 0; i < p.size(); ++i) {
-    push_vec(L, p.x[i]);
-    lua_rawseti(L, -2, i + 1);
-  }
-  return 1;
-}
-DISPATCH(positions)
-
-template <int D>
-int radii_(lua_State* L, Simulation<D>& s) {
-  push_numbers(L, s.particles().r);
-  return 1;
-}
-DISPATCH(radii)
 
 // --- walls and clamped groups ---
 
 template <int D>
-int add_wall_(lua_State* L, Simulation<D>& s) {
+int add_wall(lua_State* L, Simulation<D>& s) {
   const std::string ctx = "add_wall";
   check_table(L, 2, ctx);
   check_keys(L, 2, {"point", "normal", "velocity", "name"}, ctx);
@@ -394,72 +217,24 @@ int add_wall_(lua_State* L, Simulation<D>& s) {
   lua_pushinteger(L, s.add_wall(point, normal, vel, name));
   return 1;
 }
-DISPATCH(add_wall)
 
 template <int D>
-int wall_(lua_State* L, Simulation<D>& s) {
+int wall(lua_State* L, Simulation<D>& s) {
   const int w = check_index(to_integer(L, 2, "wall: index"), static_cast<int>(s.walls().size()), "wall");
   const PlaneWall<D>& wall = s.walls()[w];
-  lua_createtable(L, 0, 6);
-  push_vec(L, wall.point);
-  lua_setfield(L, -2, "point");
-  push_vec(L, wall.normal);
-  lua_setfield(L, -2, "normal");
-  push_vec(L, wall.velocity);
-  lua_setfield(L, -2, "velocity");
-  push_vec(L, wall.force);
-  lua_setfield(L, -2, "force");
-  lua_pushnumber(L, wall.work);
-  lua_setfield(L, -2, "work");
-  lua_pushstring(L, wall.name.c_str());
-  lua_setfield(L, -2, "name");
-  lua_pushinteger(L, wall_contact_count(s, w));
-  lua_setfield(L, -2, "contacts");
+  TableWriter(L, 6)
+      .vec("point", wall.point)
+      .vec("normal", wall.normal)
+      .vec("velocity", wall.velocity)
+      .vec("force", wall.force)
+      .number("work", wall.work)
+      .text("name", wall.name)
+      .integer("contacts", wall_contact_count(s, w));
   return 1;
 }
-DISPATCH(wall)
 
 template <int D>
-int wall_count_(lua_State* L, Simulation<D>& s) {
-  lua_pushinteger(L, static_cast<lua_Integer>(s.walls().size()));
-  return 1;
-}
-DISPATCH(wall_count)
-
-template <int D>
-int wall_force_(lua_State* L, Simulation<D>& s) {
-  const int w = check_index(to_integer(L, 2, "wall_force: index"), static_cast<int>(s.walls().size()), "wall");
-  push_vec(L, s.walls()[w].force);
-  return 1;
-}
-DISPATCH(wall_force)
-
-template <int D>
-int set_wall_velocity_(lua_State* L, Simulation<D>& s) {
-  const int w = static_cast<int>(to_integer(L, 2, "set_wall_velocity: wall"));
-  s.set_wall_velocity(w, to_vec<D>(L, 3, "set_wall_velocity: velocity"));
-  return 0;
-}
-DISPATCH(set_wall_velocity)
-
-template <int D>
-int set_wall_position_(lua_State* L, Simulation<D>& s) {
-  const int w = check_index(to_integer(L, 2, "set_wall_position: wall"), static_cast<int>(s.walls().size()), "wall");
-  s.walls()[w].point = to_vec<D>(L, 3, "set_wall_position: point");
-  return 0;
-}
-DISPATCH(set_wall_position)
-
-template <int D>
-int set_wall_active_(lua_State* L, Simulation<D>& s) {
-  const int w = static_cast<int>(to_integer(L, 2, "set_wall_active: wall"));
-  s.set_wall_active(w, to_bool(L, 3, "set_wall_active: active"));
-  return 0;
-}
-DISPATCH(set_wall_active)
-
-template <int D>
-int add_group_(lua_State* L, Simulation<D>& s) {
+int add_group(lua_State* L, Simulation<D>& s) {
   const std::string name = to_string(L, 2, "add_group: name");
   const VecD<D> v = lua_isnoneornil(L, 4) ? VecD<D>::Zero() : to_vec<D>(L, 4, "add_group: velocity");
   const std::vector<int> ids = members(L, 3, s, "add_group: particles");
@@ -467,56 +242,26 @@ int add_group_(lua_State* L, Simulation<D>& s) {
   lua_pushinteger(L, s.add_group(name, ids, v));
   return 1;
 }
-DISPATCH(add_group)
 
 template <int D>
-int group_(lua_State* L, Simulation<D>& s) {
+int group(lua_State* L, Simulation<D>& s) {
   const int g = check_index(to_integer(L, 2, "group: index"), static_cast<int>(s.groups().size()), "group");
   const ClampGroup<D>& grp = s.groups()[g];
-  lua_createtable(L, 0, 6);
-  lua_pushstring(L, grp.name.c_str());
-  lua_setfield(L, -2, "name");
-  push_vec(L, grp.force);
-  lua_setfield(L, -2, "force");
-  push_vec(L, grp.velocity);
-  lua_setfield(L, -2, "velocity");
-  lua_pushinteger(L, static_cast<lua_Integer>(grp.members.size()));
-  lua_setfield(L, -2, "count");
-  push_vec(L, mean_position(s, grp.members));
-  lua_setfield(L, -2, "centroid");
+  TableWriter t(L, 6);
+  t.text("name", grp.name)
+      .vec("force", grp.force)
+      .vec("velocity", grp.velocity)
+      .integer("count", static_cast<int64_t>(grp.members.size()))
+      .vec("centroid", demlab::mean_position(s, grp.members));
   push_integers(L, grp.members);
-  lua_setfield(L, -2, "members");
+  t.set("members");
   return 1;
 }
-DISPATCH(group)
-
-template <int D>
-int group_force_(lua_State* L, Simulation<D>& s) {
-  const int g = check_index(to_integer(L, 2, "group_force: index"), static_cast<int>(s.groups().size()), "group");
-  push_vec(L, s.groups()[g].force);
-  return 1;
-}
-DISPATCH(group_force)
-
-template <int D>
-int set_group_velocity_(lua_State* L, Simulation<D>& s) {
-  const int g = static_cast<int>(to_integer(L, 2, "set_group_velocity: group"));
-  s.set_group_velocity(g, to_vec<D>(L, 3, "set_group_velocity: velocity"));
-  return 0;
-}
-DISPATCH(set_group_velocity)
 
 // --- global settings ---
 
 template <int D>
-int set_gravity_(lua_State* L, Simulation<D>& s) {
-  s.set_gravity(to_vec<D>(L, 2, "set_gravity: g"));
-  return 0;
-}
-DISPATCH(set_gravity)
-
-template <int D>
-int set_damping_(lua_State* L, Simulation<D>& s) {
+int set_damping(lua_State* L, Simulation<D>& s) {
   const std::string ctx = "set_damping";
   check_table(L, 2, ctx);
   check_keys(L, 2, {"kind", "alpha", "alpha_t", "alpha_r"}, ctx);
@@ -532,79 +277,6 @@ int set_damping_(lua_State* L, Simulation<D>& s) {
   s.set_damping(d);
   return 0;
 }
-DISPATCH(set_damping)
-
-template <int D>
-int set_time_step_(lua_State* L, Simulation<D>& s) {
-  const double dt = to_finite(L, 2, "set_time_step: dt");
-  const bool force = lua_isnoneornil(L, 3) ? false : to_bool(L, 3, "set_time_step: force");
-  s.set_time_step(dt, force);
-  return 0;
-}
-DISPATCH(set_time_step)
-
-template <int D>
-int set_time_step_fraction_(lua_State* L, Simulation<D>& s) {
-  s.set_time_step_fraction(to_finite(L, 2, "set_time_step_fraction: fraction"));
-  return 0;
-}
-DISPATCH(set_time_step_fraction)
-
-template <int D>
-int time_step_(lua_State* L, Simulation<D>& s) {
-  lua_pushnumber(L, s.time_step());
-  return 1;
-}
-DISPATCH(time_step)
-
-template <int D>
-int critical_time_step_(lua_State* L, Simulation<D>& s) {
-  lua_pushnumber(L, s.critical_time_step());
-  return 1;
-}
-DISPATCH(critical_time_step)
-
-template <int D>
-int set_skin_(lua_State* L, Simulation<D>& s) {
-  s.set_skin(to_finite(L, 2, "set_skin: c_tol"));
-  return 0;
-}
-DISPATCH(set_skin)
-
-template <int D>
-int set_inertia_scale_(lua_State* L, Simulation<D>& s) {
-  s.set_inertia_scale(to_finite(L, 2, "set_inertia_scale: scale"));
-  return 0;
-}
-DISPATCH(set_inertia_scale)
-
-template <int D>
-int time_(lua_State* L, Simulation<D>& s) {
-  lua_pushnumber(L, s.time());
-  return 1;
-}
-DISPATCH(time)
-
-template <int D>
-int steps_(lua_State* L, Simulation<D>& s) {
-  lua_pushinteger(L, s.steps());
-  return 1;
-}
-DISPATCH(steps)
-
-template <int D>
-int dim_(lua_State* L, Simulation<D>&) {
-  lua_pushinteger(L, D);
-  return 1;
-}
-DISPATCH(dim)
-
-template <int D>
-int thickness_(lua_State* L, Simulation<D>& s) {
-  lua_pushnumber(L, s.thickness());
-  return 1;
-}
-DISPATCH(thickness)
 
 // --- stepping ---
 
@@ -627,7 +299,7 @@ void step_counted(lua_State* L, Simulation<D>& s, int64_t n) {
 }
 
 template <int D>
-int step_(lua_State* L, Simulation<D>& s) {
+int step(lua_State* L, Simulation<D>& s) {
   const int64_t n = lua_isnoneornil(L, 2) ? 1 : to_integer(L, 2, "step: n");
   if (n < 0) input_error("step: n = ", n, ", expected >= 0");
   // In chunks, so that SIGINT/SIGTERM also stops one long step call (the hook
@@ -653,7 +325,6 @@ int step_(lua_State* L, Simulation<D>& s) {
   }
   return 0;
 }
-DISPATCH(step)
 
 template <int D>
 double ke_ratio(const Simulation<D>& s) {
@@ -667,7 +338,7 @@ double ke_ratio(const Simulation<D>& s) {
 // built-in criterion holds, or max_steps is reached. Returns the steps taken
 // and why it stopped: "predicate", "criteria" or "max_steps".
 template <int D>
-int run_until_(lua_State* L, Simulation<D>& s) {
+int run_until(lua_State* L, Simulation<D>& s) {
   int64_t every = 100, max_steps = 10000000;
   bool has_unb = false, has_ke = false;
   double unb = 0.0, ke = 0.0;
@@ -727,116 +398,67 @@ int run_until_(lua_State* L, Simulation<D>& s) {
   lua_pushstring(L, reason);
   return 2;
 }
-DISPATCH(run_until)
-
-template <int D>
-int create_bonds_(lua_State* L, Simulation<D>& s) {
-  const double tol = lua_isnoneornil(L, 2) ? -1.0 : to_finite(L, 2, "create_bonds: gap tolerance");
-  lua_pushinteger(L, s.create_bonds(tol));
-  return 1;
-}
-DISPATCH(create_bonds)
-
-template <int D>
-int rebuild_contacts_(lua_State* L, Simulation<D>& s) {
-  s.rebuild_contacts();
-  return 0;
-}
-DISPATCH(rebuild_contacts)
 
 // --- measurements ---
 
 template <int D>
-int stats_(lua_State* L, Simulation<D>& s) {
+int stats(lua_State* L, Simulation<D>& s) {
   const StepStats& st = s.stats();
-  lua_createtable(L, 0, 9);
-  auto set = [&](const char* k, double v) {
-    lua_pushnumber(L, v);
-    lua_setfield(L, -2, k);
-  };
-  set("contacts", static_cast<double>(st.contacts));
-  set("wall_contacts", static_cast<double>(st.wall_contacts));
-  set("bonds_intact", static_cast<double>(st.bonds_intact));
-  set("broken_tension", static_cast<double>(st.broken_tension));
-  set("broken_shear", static_cast<double>(st.broken_shear));
-  set("mean_contact_force", st.mean_contact_force);
-  set("unbalanced_ratio", st.unbalanced_ratio);
-  set("rebuilds", static_cast<double>(st.rebuilds));
-  set("ke_ratio", ke_ratio(s));
+  TableWriter(L, 9)  // the counts as numbers too
+      .number("contacts", static_cast<double>(st.contacts))
+      .number("wall_contacts", static_cast<double>(st.wall_contacts))
+      .number("bonds_intact", static_cast<double>(st.bonds_intact))
+      .number("broken_tension", static_cast<double>(st.broken_tension))
+      .number("broken_shear", static_cast<double>(st.broken_shear))
+      .number("mean_contact_force", st.mean_contact_force)
+      .number("unbalanced_ratio", st.unbalanced_ratio)
+      .number("rebuilds", static_cast<double>(st.rebuilds))
+      .number("ke_ratio", ke_ratio(s));
   return 1;
 }
-DISPATCH(stats)
 
 template <int D>
-int energy_(lua_State* L, Simulation<D>& s) {
+int energy(lua_State* L, Simulation<D>& s) {
   const Energy& e = s.energy();
-  lua_createtable(L, 0, 16);
-  auto set = [&](const char* k, double v) {
-    lua_pushnumber(L, v);
-    lua_setfield(L, -2, k);
-  };
-  set("kinetic", e.kinetic());
-  set("kinetic_translation", e.kinetic_translation);
-  set("kinetic_rotation", e.kinetic_rotation);
-  set("elastic", e.elastic);
-  set("dissipated", e.dissipated());
-  set("external", e.external_work());
-  set("damping_global", e.damping_global);
-  set("damping_contact", e.damping_contact);
-  set("friction", e.friction);
-  set("bond_breakage", e.bond_breakage);
-  set("wall_work", e.wall_work);
-  set("clamp_work", e.clamp_work);
-  set("gravity_work", e.gravity_work);
-  set("balance", e.balance());
+  TableWriter(L, 16)
+      .number("kinetic", e.kinetic())
+      .number("kinetic_translation", e.kinetic_translation)
+      .number("kinetic_rotation", e.kinetic_rotation)
+      .number("elastic", e.elastic)
+      .number("dissipated", e.dissipated())
+      .number("external", e.external_work())
+      .number("damping_global", e.damping_global)
+      .number("damping_contact", e.damping_contact)
+      .number("friction", e.friction)
+      .number("bond_breakage", e.bond_breakage)
+      .number("wall_work", e.wall_work)
+      .number("clamp_work", e.clamp_work)
+      .number("gravity_work", e.gravity_work)
+      .number("balance", e.balance());
   return 1;
 }
-DISPATCH(energy)
 
 template <int D>
-int porosity_(lua_State* L, Simulation<D>& s) {
-  const VecD<D> lo = to_vec<D>(L, 2, "porosity: lo");
-  const VecD<D> hi = to_vec<D>(L, 3, "porosity: hi");
-  lua_pushnumber(L, porosity(s, lo, hi));
+int coordination(lua_State* L, Simulation<D>& s) {
+  const Coordination c = demlab::coordination(s);
+  TableWriter(L, 4)
+      .number("mean", c.mean)
+      .number("mechanical", c.mechanical)
+      .integer("rattlers", c.rattlers)
+      .integer("contacts", c.contacts);
   return 1;
 }
-DISPATCH(porosity)
 
 template <int D>
-int coordination_(lua_State* L, Simulation<D>& s) {
-  const Coordination c = coordination(s);
-  lua_createtable(L, 0, 4);
-  lua_pushnumber(L, c.mean);
-  lua_setfield(L, -2, "mean");
-  lua_pushnumber(L, c.mechanical);
-  lua_setfield(L, -2, "mechanical");
-  lua_pushinteger(L, c.rattlers);
-  lua_setfield(L, -2, "rattlers");
-  lua_pushinteger(L, c.contacts);
-  lua_setfield(L, -2, "contacts");
+int max_overlap(lua_State* L, Simulation<D>& s) {
+  const Overlap o = demlab::max_overlap(s);
+  TableWriter(L, 4).number("depth", o.depth).number("ratio", o.ratio).integer("i", o.i).integer("j", o.j);
   return 1;
 }
-DISPATCH(coordination)
-
-template <int D>
-int max_overlap_(lua_State* L, Simulation<D>& s) {
-  const Overlap o = max_overlap(s);
-  lua_createtable(L, 0, 4);
-  lua_pushnumber(L, o.depth);
-  lua_setfield(L, -2, "depth");
-  lua_pushnumber(L, o.ratio);
-  lua_setfield(L, -2, "ratio");
-  lua_pushinteger(L, o.i);
-  lua_setfield(L, -2, "i");
-  lua_pushinteger(L, o.j);
-  lua_setfield(L, -2, "j");
-  return 1;
-}
-DISPATCH(max_overlap)
 
 // sim:pair_gaps{bonded_only = false, max_gap = math.huge} -> {n =, i = {}, j = {}, gap = {}, sum_r = {}, bonded = {}}
 template <int D>
-int pair_gaps_(lua_State* L, Simulation<D>& s) {
+int pair_gaps(lua_State* L, Simulation<D>& s) {
   bool bonded_only = false;
   double max_gap = INFINITY;
   if (!lua_isnoneornil(L, 2)) {
@@ -845,7 +467,7 @@ int pair_gaps_(lua_State* L, Simulation<D>& s) {
     bonded_only = bool_field_or(L, 2, "bonded_only", false, "pair_gaps");
     if (has_field(L, 2, "max_gap")) max_gap = number_field(L, 2, "max_gap", "pair_gaps");
   }
-  const std::vector<PairGap> g = pair_gaps(s, bonded_only, max_gap);
+  const std::vector<PairGap> g = demlab::pair_gaps(s, bonded_only, max_gap);
   const int n = static_cast<int>(g.size());
   lua_createtable(L, 0, 6);
   lua_pushinteger(L, n);
@@ -867,37 +489,17 @@ int pair_gaps_(lua_State* L, Simulation<D>& s) {
   }
   return 1;
 }
-DISPATCH(pair_gaps)
 
 // sim:snapshot() appends the particles to the run record (and writes VTK with --vtk).
 template <int D>
-int snapshot_(lua_State* L, Simulation<D>& s) {
+int snapshot(lua_State* L, Simulation<D>& s) {
   const auto& p = s.particles();
-  Snapshot snap;
-  snap.dim = D;
-  snap.step = static_cast<long>(s.steps());
-  snap.time = s.time();
-  const int n = p.size();
-  snap.x.reserve(static_cast<size_t>(n) * D);
-  snap.v.reserve(static_cast<size_t>(n) * D);
-  for (int i = 0; i < n; ++i)
-    for (int c = 0; c < D; ++c) {
-      snap.x.push_back(p.x[i][c]);
-      snap.v.push_back(p.v[i][c]);
-    }
-  snap.r.assign(p.r.begin(), p.r.end());
-  auto& id = snap.fields["id"];
-  auto& mat = snap.fields["material"];
-  auto& grp = snap.fields["group"];
-  for (int i = 0; i < n; ++i) {
-    id.push_back(static_cast<double>(p.id[i]));
-    mat.push_back(p.material[i]);
-    grp.push_back(p.group[i]);
-  }
+  Snapshot snap = make_snapshot(p, static_cast<long>(s.steps()), s.time());
+  snap.fields["group"].assign(p.group.begin(), p.group.end());
   // Intact bonds per particle: where the cracks are.
   auto& bonds = snap.fields["bonds"];
-  bonds.assign(n, 0.0);
-  for (const PairGap& g : pair_gaps(s, true, INFINITY)) {
+  bonds.assign(p.size(), 0.0);
+  for (const PairGap& g : demlab::pair_gaps(s, true, INFINITY)) {
     bonds[g.i] += 1.0;
     bonds[g.j] += 1.0;
   }
@@ -908,7 +510,6 @@ int snapshot_(lua_State* L, Simulation<D>& s) {
   lua_pushinteger(L, static_cast<lua_Integer>(rc.record.snapshots.size()));
   return 1;
 }
-DISPATCH(snapshot)
 
 int gc(lua_State* L) {
   auto* h = static_cast<SimHandle*>(luaL_checkudata(L, 1, kSimulationType));
@@ -919,64 +520,98 @@ int gc(lua_State* L) {
 }
 
 int tostring(lua_State* L) {
-  SimHandle& h = self(L);
+  SimHandle& h = check_simulation(L, 1);
   const int n = h.dim == 2 ? h.s2->particles().size() : h.s3->particles().size();
   lua_pushfstring(L, "demlab.Simulation(%dD, %d particles)", h.dim, n);
   return 1;
 }
 
-const luaL_Reg kMethods[] = {
-    {"add_material", guarded<add_material>},
-    {"material_index", guarded<material_index>},
-    {"set_interaction", guarded<set_interaction>},
-    {"set_particle_material", guarded<set_particle_material>},
-    {"add_particle", guarded<add_particle>},
-    {"add_particles", guarded<add_particles>},
-    {"read_particles", guarded<read_particles>},
-    {"generate", guarded<generate>},
-    {"count", guarded<count>},
-    {"particle", guarded<particle>},
-    {"set_velocity", guarded<set_velocity>},
-    {"select", guarded<select>},
-    {"bounds", guarded<bounds>},
-    {"mean_position", guarded<mean_position>},
-    {"positions", guarded<positions>},
-    {"radii", guarded<radii>},
-    {"add_wall", guarded<add_wall>},
-    {"wall", guarded<wall>},
-    {"wall_count", guarded<wall_count>},
-    {"wall_force", guarded<wall_force>},
-    {"set_wall_velocity", guarded<set_wall_velocity>},
-    {"set_wall_position", guarded<set_wall_position>},
-    {"set_wall_active", guarded<set_wall_active>},
-    {"add_group", guarded<add_group>},
-    {"group", guarded<group>},
-    {"group_force", guarded<group_force>},
-    {"set_group_velocity", guarded<set_group_velocity>},
-    {"set_gravity", guarded<set_gravity>},
-    {"set_damping", guarded<set_damping>},
-    {"set_time_step", guarded<set_time_step>},
-    {"set_time_step_fraction", guarded<set_time_step_fraction>},
-    {"time_step", guarded<time_step>},
-    {"critical_time_step", guarded<critical_time_step>},
-    {"set_skin", guarded<set_skin>},
-    {"set_inertia_scale", guarded<set_inertia_scale>},
-    {"time", guarded<time>},
-    {"steps", guarded<steps>},
-    {"dim", guarded<dim>},
-    {"thickness", guarded<thickness>},
-    {"step", guarded<step>},
-    {"run_until", guarded<run_until>},
-    {"create_bonds", guarded<create_bonds>},
-    {"rebuild_contacts", guarded<rebuild_contacts>},
-    {"stats", guarded<stats>},
-    {"energy", guarded<energy>},
-    {"porosity", guarded<porosity>},
-    {"coordination", guarded<coordination>},
-    {"max_overlap", guarded<max_overlap>},
-    {"pair_gaps", guarded<pair_gaps>},
-    {"snapshot", guarded<snapshot>},
-    {nullptr, nullptr},
+using namespace arg;
+
+// Every method of "demlab.Simulation" but heat and wear (lua/bind_thermal.cpp).
+// A body that is one engine call is written in its row; a method is one row.
+const SimMethod kMethods[] = {
+    // materials
+    method<add_material<2>, add_material<3>>("add_material"),
+    accessor<Text>("material_index", {"name"},
+                   [](auto& s, const std::string& name) {
+                     const int k = s.material_index(name);
+                     return k < 0 ? std::nullopt : std::optional<int>(k);
+                   }),
+    method<set_interaction<2>, set_interaction<3>>("set_interaction"),
+    accessor<Particles, Int>("set_particle_material", {"particles", "material"},
+                             [](auto& s, const std::vector<int>& ids, int mat) {
+                               for (int i : ids) s.set_particle_material(i, mat);
+                             }),
+    // particles
+    accessor<Vec, Finite, Int>("add_particle", {"position", "radius", "material"},
+                               [](auto& s, const auto& x, double r, int mat) { return s.add_particle(x, r, mat); }),
+    method<add_particles<2>, add_particles<3>>("add_particles"),
+    method<read_particles<2>, read_particles<3>>("read_particles"),
+    method<generate<2>, generate<3>>("generate"),
+    accessor("count", {}, [](auto& s) { return s.particles().size(); }),
+    method<particle<2>, particle<3>>("particle"),
+    accessor<Particles, Vec>("set_velocity", {"particles", "velocity"},
+                             [](auto& s, const std::vector<int>& ids, const auto& v) {
+                               for (int i : ids) s.particles().v[i] = v;
+                             }),
+    method<select<2>, select<3>>("select"),
+    method<bounds<2>, bounds<3>>("bounds"),
+    accessor<Particles>("mean_position", {"particles"},
+                        [](auto& s, const std::vector<int>& ids) {
+                          if (ids.empty()) input_error("mean_position: no particles");
+                          return demlab::mean_position(s, ids);
+                        }),
+    accessor("positions", {}, [](auto& s) -> const auto& { return s.particles().x; }),
+    accessor("radii", {}, [](auto& s) -> const auto& { return s.particles().r; }),
+    // walls and clamped groups
+    method<add_wall<2>, add_wall<3>>("add_wall"),
+    method<wall<2>, wall<3>>("wall"),
+    accessor("wall_count", {}, [](auto& s) { return s.walls().size(); }),
+    accessor<Wall>("wall_force", {"index"}, [](auto& s, int w) { return s.walls()[w].force; }),
+    accessor<Int, Vec>("set_wall_velocity", {"wall", "velocity"},
+                       [](auto& s, int w, const auto& v) { s.set_wall_velocity(w, v); }),
+    accessor<Wall, Vec>("set_wall_position", {"wall", "point"},
+                        [](auto& s, int w, const auto& x) { s.walls()[w].point = x; }),
+    accessor<Int, Bool>("set_wall_active", {"wall", "active"},
+                        [](auto& s, int w, bool on) { s.set_wall_active(w, on); }),
+    method<add_group<2>, add_group<3>>("add_group"),
+    method<group<2>, group<3>>("group"),
+    accessor<Group>("group_force", {"index"}, [](auto& s, int g) { return s.groups()[g].force; }),
+    accessor<Int, Vec>("set_group_velocity", {"group", "velocity"},
+                       [](auto& s, int g, const auto& v) { s.set_group_velocity(g, v); }),
+    // global settings
+    accessor<Vec>("set_gravity", {"g"}, [](auto& s, const auto& g) { s.set_gravity(g); }),
+    method<set_damping<2>, set_damping<3>>("set_damping"),
+    accessor<Finite, Opt<Bool>>("set_time_step", {"dt", "force"},
+                                [](auto& s, double dt, std::optional<bool> force) {
+                                  s.set_time_step(dt, force.value_or(false));
+                                }),
+    accessor<Finite>("set_time_step_fraction", {"fraction"},
+                     [](auto& s, double f) { s.set_time_step_fraction(f); }),
+    accessor("time_step", {}, [](auto& s) { return s.time_step(); }),
+    accessor("critical_time_step", {}, [](auto& s) { return s.critical_time_step(); }),
+    accessor<Finite>("set_skin", {"c_tol"}, [](auto& s, double c) { s.set_skin(c); }),
+    accessor<Finite>("set_inertia_scale", {"scale"}, [](auto& s, double k) { s.set_inertia_scale(k); }),
+    accessor("time", {}, [](auto& s) { return s.time(); }),
+    accessor("steps", {}, [](auto& s) { return s.steps(); }),
+    accessor("dim", {}, [](auto& s) { return dim_of(s); }),
+    accessor("thickness", {}, [](auto& s) { return s.thickness(); }),
+    // stepping
+    method<step<2>, step<3>>("step"),
+    method<run_until<2>, run_until<3>>("run_until"),
+    accessor<Opt<Finite>>("create_bonds", {"gap tolerance"},
+                          [](auto& s, std::optional<double> tol) { return s.create_bonds(tol.value_or(-1.0)); }),
+    accessor("rebuild_contacts", {}, [](auto& s) { s.rebuild_contacts(); }),
+    // measurements
+    method<stats<2>, stats<3>>("stats"),
+    method<energy<2>, energy<3>>("energy"),
+    accessor<Vec, Vec>("porosity", {"lo", "hi"},
+                       [](auto& s, const auto& lo, const auto& hi) { return demlab::porosity(s, lo, hi); }),
+    method<coordination<2>, coordination<3>>("coordination"),
+    method<max_overlap<2>, max_overlap<3>>("max_overlap"),
+    method<pair_gaps<2>, pair_gaps<3>>("pair_gaps"),
+    method<snapshot<2>, snapshot<3>>("snapshot"),
 };
 
 }  // namespace
@@ -1003,9 +638,19 @@ SimHandle& check_simulation(lua_State* L, int idx) {
   return *static_cast<SimHandle*>(luaL_checkudata(L, idx, kSimulationType));
 }
 
+void add_methods(lua_State* L, std::span<const SimMethod> methods) {
+  for (const SimMethod& m : methods) {
+    lua_pushcfunction(L, m.call);
+    lua_setfield(L, -2, m.name);
+  }
+}
+
 void register_simulation(lua_State* L) {
   luaL_newmetatable(L, kSimulationType);
-  luaL_newlib(L, kMethods);
+  lua_newtable(L);
+  // Each family of methods is one table; a new family is one more line here.
+  add_methods(L, kMethods);
+  add_methods(L, thermal_methods());
   lua_setfield(L, -2, "__index");
   lua_pushcfunction(L, gc);
   lua_setfield(L, -2, "__gc");

@@ -16,18 +16,9 @@
 #include <cmath>
 
 #include "lua/bind_common.hpp"
-#include "lua/guarded.hpp"
-#include "lua/lua_util.hpp"
-#include "lua/sim_handle.hpp"
 
 namespace demlab::lua {
 namespace {
-
-#define DISPATCH(name)                                                          \
-  int name(lua_State* L) {                                                      \
-    SimHandle& h = check_simulation(L, 1);                                      \
-    return h.dim == 2 ? name##_<2>(L, *h.s2) : name##_<3>(L, *h.s3);            \
-  }
 
 template <int D>
 ThermalModel<D>& model(Simulation<D>& s, const char* what) {
@@ -92,7 +83,7 @@ PropertyTable property_field(lua_State* L, int idx, const char* key, const std::
 }
 
 template <int D>
-int enable_thermal_(lua_State* L, Simulation<D>& s) {
+int enable_thermal(lua_State* L, Simulation<D>& s) {
   const std::string ctx = "enable_thermal";
   ThermalSettings set;
   if (!lua_isnoneornil(L, 2)) {
@@ -109,27 +100,17 @@ int enable_thermal_(lua_State* L, Simulation<D>& s) {
   s.enable_thermal(set);
   return 0;
 }
-DISPATCH(enable_thermal)
 
 template <int D>
-int set_thermal_material_(lua_State* L, Simulation<D>& s) {
-  const int64_t k = to_integer(L, 2, "set_thermal_material: material");
-  const int n_mat = static_cast<int>(s.materials().size());
-  if (k < 0 || k >= n_mat) input_error("set_thermal_material: material index ", k, " out of range [0, ", n_mat, ")");
+int set_thermal_material(lua_State* L, Simulation<D>& s) {
+  const int k = check_index(to_integer(L, 2, "set_thermal_material: material"), static_cast<int>(s.materials().size()),
+                            "set_thermal_material: material");
   const std::string ctx = cat("set_thermal_material '", s.materials()[k].name, "'");
   check_table(L, 3, ctx);
   check_keys(L, 3, {"c", "kappa", "h", "emissivity", "wear_k", "hardness", "range", "points"}, ctx);
   double t0 = 0.0, t1 = 0.0;
   if (has_field(L, 3, "range")) {
-    lua_getfield(L, 3, "range");
-    std::vector<double> range;
-    try {
-      range = to_numbers(L, -1, ctx + ": range");
-    } catch (...) {
-      lua_pop(L, 1);
-      throw;
-    }
-    lua_pop(L, 1);
+    const std::vector<double> range = with_field(L, 3, "range", [&](int t) { return to_numbers(L, t, ctx + ": range"); });
     if (range.size() != 2) input_error(ctx, ": range expected {T0, T1}, got ", range.size(), " numbers");
     t0 = range[0];
     t1 = range[1];
@@ -164,81 +145,25 @@ int set_thermal_material_(lua_State* L, Simulation<D>& s) {
     input_error(ctx, ": field 'emissivity' = ", m.emissivity, ", expected in [0, 1]");
   if (!(m.wear_k >= 0.0)) input_error(ctx, ": field 'wear_k' (Archard k) = ", m.wear_k, ", expected >= 0");
   try {
-    model(s, "set_thermal_material").set_material(static_cast<int>(k), m);
+    model(s, "set_thermal_material").set_material(k, m);
   } catch (const InputError& e) {
     input_error(ctx, ": ", e.what());
   }
   return 0;
 }
-DISPATCH(set_thermal_material)
 
 template <int D>
-int set_wall_temperature_(lua_State* L, Simulation<D>& s) {
-  const int64_t w = to_integer(L, 2, "set_wall_temperature: wall");
-  const int nw = static_cast<int>(s.walls().size());
-  if (w < 0 || w >= nw) input_error("set_wall_temperature: wall index ", w, " out of range [0, ", nw, ")");
+int set_wall_temperature(lua_State* L, Simulation<D>& s) {
+  const int w = check_index(to_integer(L, 2, "set_wall_temperature: wall"), static_cast<int>(s.walls().size()),
+                            "set_wall_temperature: wall");
   ThermalModel<D>& th = model(s, "set_wall_temperature");
-  if (lua_isnoneornil(L, 3)) th.set_wall_adiabatic(static_cast<int>(w));
-  else th.set_wall_temperature(static_cast<int>(w), to_finite(L, 3, "set_wall_temperature: temperature"));
+  if (lua_isnoneornil(L, 3)) th.set_wall_adiabatic(w);
+  else th.set_wall_temperature(w, to_finite(L, 3, "set_wall_temperature: temperature"));
   return 0;
 }
-DISPATCH(set_wall_temperature)
 
 template <int D>
-int set_tool_(lua_State* L, Simulation<D>& s) {
-  const bool on = lua_isnoneornil(L, 3) ? true : to_bool(L, 3, "set_tool: on");
-  const std::vector<int> ids = members(L, 2, s, "set_tool: particles");
-  ThermalModel<D>& th = model(s, "set_tool");
-  for (int i : ids) th.set_tool(i, on);
-  return 0;
-}
-DISPATCH(set_tool)
-
-template <int D>
-int set_temperature_(lua_State* L, Simulation<D>& s) {
-  const double t = to_finite(L, 3, "set_temperature: temperature");
-  const std::vector<int> ids = members(L, 2, s, "set_temperature: particles");
-  ThermalModel<D>& th = model(s, "set_temperature");
-  for (int i : ids) th.set_temperature(i, t);
-  return 0;
-}
-DISPATCH(set_temperature)
-
-template <int D>
-int one_value(lua_State* L, Simulation<D>& s, const char* what, const std::vector<double> ThermalModel<D>::*field) {
-  const int64_t i = to_integer(L, 2, std::string(what) + ": index");
-  const int n = s.particles().size();
-  if (i < 0 || i >= n) input_error(what, ": particle index ", i, " out of range [0, ", n, ")");
-  ThermalModel<D>& th = model(s, what);
-  th.resize(n);
-  lua_pushnumber(L, (th.*field)[i]);
-  return 1;
-}
-
-template <int D>
-int temperature_(lua_State* L, Simulation<D>& s) { return one_value(L, s, "temperature", &ThermalModel<D>::temperature); }
-DISPATCH(temperature)
-
-template <int D>
-int wear_(lua_State* L, Simulation<D>& s) { return one_value(L, s, "wear", &ThermalModel<D>::wear); }
-DISPATCH(wear)
-
-template <int D>
-int temperatures_(lua_State* L, Simulation<D>& s) {
-  push_numbers(L, model(s, "temperatures").temperature);
-  return 1;
-}
-DISPATCH(temperatures)
-
-template <int D>
-int wears_(lua_State* L, Simulation<D>& s) {
-  push_numbers(L, model(s, "wears").wear);
-  return 1;
-}
-DISPATCH(wears)
-
-template <int D>
-int thermal_summary_(lua_State* L, Simulation<D>& s) {
+int thermal_summary(lua_State* L, Simulation<D>& s) {
   const std::vector<int> ids = members(L, 2, s, "thermal_summary: particles");
   const ThermalModel<D>& th = model(s, "thermal_summary");
   double t_sum = 0.0, t_max = NAN, w_sum = 0.0, w_max = 0.0;
@@ -248,103 +173,84 @@ int thermal_summary_(lua_State* L, Simulation<D>& s) {
     w_sum += th.wear[i];
     w_max = std::max(w_max, th.wear[i]);
   }
-  lua_createtable(L, 0, 5);
-  auto set = [&](const char* k, double v) {
-    lua_pushnumber(L, v);
-    lua_setfield(L, -2, k);
-  };
-  lua_pushinteger(L, static_cast<lua_Integer>(ids.size()));
-  lua_setfield(L, -2, "n");
-  set("mean_temperature", ids.empty() ? NAN : t_sum / ids.size());
-  set("max_temperature", t_max);
-  set("total_wear", w_sum);
-  set("max_wear", w_max);
+  TableWriter(L, 5)
+      .integer("n", static_cast<int64_t>(ids.size()))
+      .number("mean_temperature", ids.empty() ? NAN : t_sum / ids.size())
+      .number("max_temperature", t_max)
+      .number("total_wear", w_sum)
+      .number("max_wear", w_max);
   return 1;
 }
-DISPATCH(thermal_summary)
 
 template <int D>
-int thermal_totals_(lua_State* L, Simulation<D>& s) {
+int thermal_totals(lua_State* L, Simulation<D>& s) {
   const ThermalModel<D>& th = model(s, "thermal_totals");
-  lua_createtable(L, 0, 5);
-  auto set = [&](const char* k, double v) {
-    lua_pushnumber(L, v);
-    lua_setfield(L, -2, k);
-  };
-  set("generated", th.totals().generated);
-  set("to_walls", th.totals().to_walls);
-  set("lost", th.totals().lost);
-  lua_pushinteger(L, th.updates());
-  lua_setfield(L, -2, "updates");
-  lua_pushinteger(L, static_cast<lua_Integer>(th.removals().size()));
-  lua_setfield(L, -2, "removed");
+  TableWriter(L, 5)
+      .number("generated", th.totals().generated)
+      .number("to_walls", th.totals().to_walls)
+      .number("lost", th.totals().lost)
+      .integer("updates", th.updates())
+      .integer("removed", static_cast<int64_t>(th.removals().size()));
   return 1;
 }
-DISPATCH(thermal_totals)
 
 template <int D>
-int wear_removals_(lua_State* L, Simulation<D>& s) {
+int wear_removals(lua_State* L, Simulation<D>& s) {
   const auto& rem = model(s, "wear_removals").removals();
   lua_createtable(L, static_cast<int>(rem.size()), 0);
   for (size_t k = 0; k < rem.size(); ++k) {
-    lua_createtable(L, 0, 6);
-    lua_pushinteger(L, rem[k].step);
-    lua_setfield(L, -2, "step");
-    lua_pushnumber(L, rem[k].time);
-    lua_setfield(L, -2, "time");
-    lua_pushinteger(L, rem[k].id);
-    lua_setfield(L, -2, "id");
-    lua_pushnumber(L, rem[k].wear);
-    lua_setfield(L, -2, "wear");
-    lua_pushnumber(L, rem[k].radius);
-    lua_setfield(L, -2, "radius");
-    lua_pushnumber(L, rem[k].temperature);
-    lua_setfield(L, -2, "temperature");
+    TableWriter(L, 6)
+        .integer("step", rem[k].step)
+        .number("time", rem[k].time)
+        .integer("id", rem[k].id)
+        .number("wear", rem[k].wear)
+        .number("radius", rem[k].radius)
+        .number("temperature", rem[k].temperature);
     lua_rawseti(L, -2, static_cast<lua_Integer>(k + 1));
   }
   return 1;
 }
-DISPATCH(wear_removals)
 
+// The thermal model, its per-particle fields sized to the particles (which
+// may have been added after the model was switched on).
 template <int D>
-int thermal_critical_time_step_(lua_State* L, Simulation<D>& s) {
-  lua_pushnumber(L, s.thermal_critical_time_step());
-  return 1;
+ThermalModel<D>& sized_model(Simulation<D>& s, const char* what) {
+  ThermalModel<D>& th = model(s, what);
+  th.resize(s.particles().size());
+  return th;
 }
-DISPATCH(thermal_critical_time_step)
 
-template <int D>
-int remove_particles_(lua_State* L, Simulation<D>& s) {
-  s.remove_particles(members(L, 2, s, "remove_particles: particles"));
-  return 0;
-}
-DISPATCH(remove_particles)
+using namespace arg;
 
-const luaL_Reg kThermalMethods[] = {
-    {"enable_thermal", guarded<enable_thermal>},
-    {"set_thermal_material", guarded<set_thermal_material>},
-    {"set_wall_temperature", guarded<set_wall_temperature>},
-    {"set_tool", guarded<set_tool>},
-    {"set_temperature", guarded<set_temperature>},
-    {"temperature", guarded<temperature>},
-    {"wear", guarded<wear>},
-    {"temperatures", guarded<temperatures>},
-    {"wears", guarded<wears>},
-    {"thermal_summary", guarded<thermal_summary>},
-    {"thermal_totals", guarded<thermal_totals>},
-    {"wear_removals", guarded<wear_removals>},
-    {"thermal_critical_time_step", guarded<thermal_critical_time_step>},
-    {"remove_particles", guarded<remove_particles>},
-    {nullptr, nullptr},
+const SimMethod kThermalMethods[] = {
+    method<enable_thermal<2>, enable_thermal<3>>("enable_thermal"),
+    method<set_thermal_material<2>, set_thermal_material<3>>("set_thermal_material"),
+    method<set_wall_temperature<2>, set_wall_temperature<3>>("set_wall_temperature"),
+    accessor<Particles, Opt<Bool>>("set_tool", {"particles", "on"},
+                                   [](auto& s, const std::vector<int>& ids, std::optional<bool> on) {
+                                     auto& th = model(s, "set_tool");
+                                     for (int i : ids) th.set_tool(i, on.value_or(true));
+                                   }),
+    accessor<Particles, Finite>("set_temperature", {"particles", "temperature"},
+                                [](auto& s, const std::vector<int>& ids, double t) {
+                                  auto& th = model(s, "set_temperature");
+                                  for (int i : ids) th.set_temperature(i, t);
+                                }),
+    accessor<Particle>("temperature", {"index"},
+                       [](auto& s, int i) { return sized_model(s, "temperature").temperature[i]; }),
+    accessor<Particle>("wear", {"index"}, [](auto& s, int i) { return sized_model(s, "wear").wear[i]; }),
+    accessor("temperatures", {}, [](auto& s) -> const auto& { return model(s, "temperatures").temperature; }),
+    accessor("wears", {}, [](auto& s) -> const auto& { return model(s, "wears").wear; }),
+    method<thermal_summary<2>, thermal_summary<3>>("thermal_summary"),
+    method<thermal_totals<2>, thermal_totals<3>>("thermal_totals"),
+    method<wear_removals<2>, wear_removals<3>>("wear_removals"),
+    accessor("thermal_critical_time_step", {}, [](auto& s) { return s.thermal_critical_time_step(); }),
+    accessor<Particles>("remove_particles", {"particles"},
+                        [](auto& s, const std::vector<int>& ids) { s.remove_particles(ids); }),
 };
 
 }  // namespace
 
-void register_thermal(lua_State* L) {
-  luaL_getmetatable(L, kSimulationType);
-  lua_getfield(L, -1, "__index");
-  luaL_setfuncs(L, kThermalMethods, 0);
-  lua_pop(L, 2);
-}
+std::span<const SimMethod> thermal_methods() { return kThermalMethods; }
 
 }  // namespace demlab::lua

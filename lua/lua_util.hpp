@@ -11,6 +11,7 @@
 #include "engine/core/dim.hpp"
 #include "engine/core/error.hpp"
 #include "engine/laws/contact_law.hpp"
+#include "engine/specimen/generate.hpp"
 
 extern "C" {
 #include <lauxlib.h>
@@ -60,6 +61,38 @@ inline void check_table(lua_State* L, int idx, const std::string& what) {
   if (!lua_istable(L, idx)) input_error(what, ": expected a table, got ", type_of(L, idx));
 }
 
+// An index into n things: "<kind> index 7 out of range [0, 5)".
+inline int check_index(int64_t i, int n, const std::string& kind) {
+  if (i < 0 || i >= n) input_error(kind, " index ", i, " out of range [0, ", n, ")");
+  return static_cast<int>(i);
+}
+
+// read(top) on the value just pushed at the stack top, which is popped
+// again whether read returns or throws.
+template <class F>
+auto read_pushed(lua_State* L, F&& read) {
+  struct Pop {
+    lua_State* L;
+    int top;
+    ~Pop() { lua_settop(L, top - 1); }
+  } pop{L, lua_gettop(L)};
+  return read(pop.top);
+}
+
+// read(top) on field `key` of the table at idx.
+template <class F>
+auto with_field(lua_State* L, int idx, const char* key, F&& read) {
+  lua_getfield(L, idx, key);
+  return read_pushed(L, read);
+}
+
+// read(top) on element k of the sequence at idx.
+template <class F>
+auto with_index(lua_State* L, int idx, size_t k, F&& read) {
+  lua_rawgeti(L, idx, static_cast<lua_Integer>(k));
+  return read_pushed(L, read);
+}
+
 // A vector as a Lua sequence {x, y[, z]} of exactly D numbers.
 template <int D>
 typename Dim<D>::Vec to_vec(lua_State* L, int idx, const std::string& what) {
@@ -88,6 +121,16 @@ void push_vec(lua_State* L, const V& v) {
   }
 }
 
+// A sequence of vectors as a table of {x, y[, z]} tables.
+template <class V>
+void push_vecs(lua_State* L, const std::vector<V>& vs) {
+  lua_createtable(L, static_cast<int>(vs.size()), 0);
+  for (size_t k = 0; k < vs.size(); ++k) {
+    push_vec(L, vs[k]);
+    lua_rawseti(L, -2, static_cast<lua_Integer>(k + 1));
+  }
+}
+
 inline void push_numbers(lua_State* L, const std::vector<double>& v) {
   lua_createtable(L, static_cast<int>(v.size()), 0);
   for (size_t k = 0; k < v.size(); ++k) {
@@ -103,6 +146,28 @@ inline void push_integers(lua_State* L, const std::vector<int>& v) {
     lua_rawseti(L, -2, static_cast<lua_Integer>(k + 1));
   }
 }
+
+// Builds the Lua table of a record at the stack top, one named field a call:
+//   TableWriter(L, 2).number("depth", o.depth).integer("i", o.i);
+// Integers stay Lua integers (math.type and tostring tell them apart).
+class TableWriter {
+ public:
+  TableWriter(lua_State* L, int fields) : L_(L) { lua_createtable(L, 0, fields); }
+  TableWriter& number(const char* key, double v) { lua_pushnumber(L_, v); return set(key); }
+  TableWriter& integer(const char* key, int64_t v) { lua_pushinteger(L_, static_cast<lua_Integer>(v)); return set(key); }
+  TableWriter& boolean(const char* key, bool v) { lua_pushboolean(L_, v); return set(key); }
+  TableWriter& text(const char* key, const std::string& v) { lua_pushstring(L_, v.c_str()); return set(key); }
+  template <class V>
+  TableWriter& vec(const char* key, const V& v) { push_vec(L_, v); return set(key); }
+  // The value the caller pushed as field `key`.
+  TableWriter& set(const char* key) {
+    lua_setfield(L_, -2, key);
+    return *this;
+  }
+
+ private:
+  lua_State* L_;
+};
 
 inline std::vector<double> to_numbers(lua_State* L, int idx, const std::string& what) {
   idx = lua_absindex(L, idx);
@@ -146,60 +211,49 @@ inline double number_field_or(lua_State* L, int idx, const char* key, double fal
   return has_field(L, idx, key) ? number_field(L, idx, key, ctx) : fallback;
 }
 
+// Field `key` as read(top) when it is a value of Lua type `type` (a `kind`
+// in the message), fallback when it is nil.
+template <class T, class Read>
+T typed_field_or(lua_State* L, int idx, const char* key, T fallback, const std::string& ctx, int type, const char* kind,
+                 Read read) {
+  return with_field(L, idx, key, [&](int top) -> T {
+    if (lua_isnil(L, top)) return fallback;
+    if (lua_type(L, top) != type) input_error(ctx, ": field '", key, "' expected a ", kind, ", got ", type_of(L, top));
+    return read(top);
+  });
+}
+
 inline std::string string_field_or(lua_State* L, int idx, const char* key, const std::string& fallback,
                                    const std::string& ctx) {
-  lua_getfield(L, idx, key);
-  if (lua_isnil(L, -1)) {
-    lua_pop(L, 1);
-    return fallback;
-  }
-  if (lua_type(L, -1) != LUA_TSTRING) {
-    const std::string t = type_of(L, -1);
-    lua_pop(L, 1);
-    input_error(ctx, ": field '", key, "' expected a string, got ", t);
-  }
-  std::string s = lua_tostring(L, -1);
-  lua_pop(L, 1);
-  return s;
+  return typed_field_or<std::string>(L, idx, key, fallback, ctx, LUA_TSTRING, "string",
+                                     [&](int top) { return std::string(lua_tostring(L, top)); });
 }
 
 inline bool bool_field_or(lua_State* L, int idx, const char* key, bool fallback, const std::string& ctx) {
-  lua_getfield(L, idx, key);
-  if (lua_isnil(L, -1)) {
-    lua_pop(L, 1);
-    return fallback;
-  }
-  if (lua_type(L, -1) != LUA_TBOOLEAN) {
-    const std::string t = type_of(L, -1);
-    lua_pop(L, 1);
-    input_error(ctx, ": field '", key, "' expected a boolean, got ", t);
-  }
-  const bool b = lua_toboolean(L, -1);
-  lua_pop(L, 1);
-  return b;
+  return typed_field_or<bool>(L, idx, key, fallback, ctx, LUA_TBOOLEAN, "boolean",
+                              [&](int top) { return lua_toboolean(L, top) != 0; });
 }
 
 template <int D>
 typename Dim<D>::Vec vec_field(lua_State* L, int idx, const char* key, const std::string& ctx) {
-  lua_getfield(L, idx, key);
-  if (lua_isnil(L, -1)) {
-    lua_pop(L, 1);
-    input_error(ctx, ": missing field '", key, "'");
-  }
-  try {
-    auto v = to_vec<D>(L, -1, ctx + ": field '" + key + "'");
-    lua_pop(L, 1);
-    return v;
-  } catch (...) {
-    lua_pop(L, 1);
-    throw;
-  }
+  if (!has_field(L, idx, key)) input_error(ctx, ": missing field '", key, "'");
+  return with_field(L, idx, key, [&](int top) { return to_vec<D>(L, top, ctx + ": field '" + key + "'"); });
 }
 
 template <int D>
 typename Dim<D>::Vec vec_field_or(lua_State* L, int idx, const char* key, const typename Dim<D>::Vec& fallback,
                                   const std::string& ctx) {
   return has_field(L, idx, key) ? vec_field<D>(L, idx, key, ctx) : fallback;
+}
+
+// The field `key` ('box' by default) as {lo = {...}, hi = {...}}: "ctx: box: expected a table",
+// "ctx.box: missing field 'lo'".
+template <int D>
+Box<D> box_field(lua_State* L, int idx, const std::string& ctx, const char* key = "box") {
+  return with_field(L, idx, key, [&](int top) {
+    check_table(L, top, ctx + ": " + key);
+    return Box<D>{vec_field<D>(L, top, "lo", ctx + "." + key), vec_field<D>(L, top, "hi", ctx + "." + key)};
+  });
 }
 
 // Rejects keys of the options table at idx that are not in `known`
@@ -240,20 +294,10 @@ inline LawParams law_params_at(lua_State* L, int idx, const std::string& ctx) {
 
 // The field `key` ('params' by default) of the table at idx as law parameters.
 inline LawParams law_params_field(lua_State* L, int idx, const std::string& ctx, const char* key = "params") {
-  lua_getfield(L, idx, key);
-  if (!lua_istable(L, -1)) {
-    lua_pop(L, 1);
-    input_error(ctx, ": field '", key, "' expected a table of numbers");
-  }
-  LawParams out;
-  try {
-    out = law_params_at(L, -1, ctx + ": field '" + key + "'");
-  } catch (...) {
-    lua_pop(L, 1);
-    throw;
-  }
-  lua_pop(L, 1);
-  return out;
+  return with_field(L, idx, key, [&](int top) {
+    if (!lua_istable(L, top)) input_error(ctx, ": field '", key, "' expected a table of numbers");
+    return law_params_at(L, top, ctx + ": field '" + key + "'");
+  });
 }
 
 }  // namespace demlab::lua

@@ -26,7 +26,7 @@ struct SimHandle {
 SimHandle& push_simulation(lua_State* L, int dim, double thickness);
 // The simulation at idx; raises a Lua error if idx is not one.
 SimHandle& check_simulation(lua_State* L, int idx);
-// Registers the metatable and its methods.
+// Registers the metatable and its methods (every table of lua/bind_common.hpp's SimMethod rows).
 void register_simulation(lua_State* L);
 // A set of particles as an argument: an index, a sequence of indices, "all" or nil (all).
 template <int D>
@@ -40,8 +40,7 @@ std::vector<int> members(lua_State* L, int idx, const Simulation<D>& s, const st
   }
   if (lua_type(L, idx) == LUA_TNUMBER) {
     const int64_t i = to_integer(L, idx, what);
-    if (i < 0 || i >= n) input_error(what, ": particle index ", i, " out of range [0, ", n, ")");
-    out.push_back(static_cast<int>(i));
+    out.push_back(check_index(i, n, what + ": particle"));
     return out;
   }
   if (!lua_istable(L, idx))
@@ -54,13 +53,9 @@ std::vector<int> members(lua_State* L, int idx, const Simulation<D>& s, const st
     const lua_Integer i = lua_tointegerx(L, -1, &ok);
     lua_pop(L, 1);
     if (!ok) input_error(what, "[", k, "]: expected a particle index");
-    if (i < 0 || i >= n) input_error(what, "[", k, "]: particle index ", i, " out of range [0, ", n, ")");
-    out.push_back(static_cast<int>(i));
+    out.push_back(check_index(i, n, cat(what, "[", k, "]: particle")));
   }
   return out;
 }
-
-// Adds the heat and wear methods (lua/bind_thermal.cpp); after register_simulation.
-void register_thermal(lua_State* L);
 
 }  // namespace demlab::lua
