@@ -103,7 +103,9 @@ struct Finite {
 };
 struct Int {
   template <int D>
-  static int read(lua_State* L, int i, ArgName n, Simulation<D>&) { return static_cast<int>(to_integer(L, i, n.what())); }
+  static int read(lua_State* L, int i, ArgName n, Simulation<D>&) {
+    return static_cast<int>(to_integer(L, i, n.what()));
+  }
 };
 struct Bool {
   template <int D>
@@ -190,7 +192,8 @@ int call_accessor(lua_State* L, Simulation<D>& s, std::index_sequence<I...>) {
   [[maybe_unused]] const auto& names = row_names<F>;
   std::tuple<decltype(K::read(L, 0, ArgName{}, s))...> a;
   [[maybe_unused]] auto read = [&]<std::size_t J, class KJ>(bool last) {
-    if (read_last<KJ>() == last) std::get<J>(a) = KJ::read(L, static_cast<int>(J) + 2, ArgName{names[0], names[J + 1]}, s);
+    const ArgName name{names[0], names[J + 1]};
+    if (read_last<KJ>() == last) std::get<J>(a) = KJ::read(L, static_cast<int>(J) + 2, name, s);
   };
   (read.template operator()<I, K>(false), ...);
   (read.template operator()<I, K>(true), ...);

@@ -38,9 +38,10 @@ struct SandboxRules {
   bool modules;        // package and the restricted require (else require is refused)
   bool load;           // load() of text chunks (else refused)
   bool utf8;           // the utf8 library
-  bool collectgarbage; // (else refused)
+  bool collectgarbage;  // (else refused)
 };
-inline constexpr SandboxRules kProtocolSandbox{"a protocol", "; run with --unsafe-lua to allow it", true, true, true, true};
+inline constexpr SandboxRules kProtocolSandbox{"a protocol", "; run with --unsafe-lua to allow it",
+                                               true, true, true, true};
 inline constexpr SandboxRules kStudyFileSandbox{"a study file", "", false, false, false, false};
 
 // Opens the libraries `rules` allow and the refusing stand-ins for the rest.
