@@ -105,7 +105,7 @@ target_link_libraries(demlab_lua PUBLIC demlab_materials demlab_reports demlab_e
 # --- studies: sampling plans, sweeps, calibration (above the engine) ---
 file(GLOB_RECURSE STUDY_SOURCES CONFIGURE_DEPENDS study/*.cpp)
 add_library(demlab_study STATIC ${STUDY_SOURCES})
-target_link_libraries(demlab_study PUBLIC demlab_reports demlab_materials demlab_engine PkgConfig::LUA)
+target_link_libraries(demlab_study PUBLIC demlab_lua demlab_reports demlab_materials demlab_engine PkgConfig::LUA)
 
 # --- benchmarks: the throughput cases of `demlab bench` and the demlab side of bench/vs ---
 file(GLOB_RECURSE BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)

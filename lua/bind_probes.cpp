@@ -24,12 +24,6 @@
 namespace demlab::lua {
 namespace {
 
-#define DISPATCH(name)                                                          \
-  int name(lua_State* L) {                                                      \
-    SimHandle& h = check_simulation(L, 1);                                      \
-    return h.dim == 2 ? name##_<2>(L, *h.s2) : name##_<3>(L, *h.s3);            \
-  }
-
 ProbeKind kind_of(const std::string& k, const std::string& ctx) {
   if (k == "force") return ProbeKind::kForce;
   if (k == "position") return ProbeKind::kPosition;
@@ -94,14 +88,12 @@ int add_probe_(lua_State* L, Simulation<D>& s) {
   lua_pushinteger(L, s.add_probe(spec).key());
   return 1;
 }
-DISPATCH(add_probe)
 
 template <int D>
 int remove_probe_(lua_State* L, Simulation<D>& s) {
   s.remove_probe(probe_id(L, 2, "remove_probe: "));
   return 0;
 }
-DISPATCH(remove_probe)
 
 template <int D>
 int read_probes_(lua_State* L, Simulation<D>& s) {
@@ -132,22 +124,15 @@ int read_probes_(lua_State* L, Simulation<D>& s) {
   }
   return 1;
 }
-DISPATCH(read_probes)
 
-const luaL_Reg kProbeMethods[] = {
-    {"add_probe", guarded<add_probe>},
-    {"remove_probe", guarded<remove_probe>},
-    {"read_probes", guarded<read_probes>},
-    {nullptr, nullptr},
+const SimMethod kProbeMethods[] = {
+    method<add_probe_<2>, add_probe_<3>>("add_probe"),
+    method<remove_probe_<2>, remove_probe_<3>>("remove_probe"),
+    method<read_probes_<2>, read_probes_<3>>("read_probes"),
 };
 
 }  // namespace
 
-void register_probes(lua_State* L) {
-  luaL_getmetatable(L, kSimulationType);
-  lua_getfield(L, -1, "__index");
-  luaL_setfuncs(L, kProbeMethods, 0);
-  lua_pop(L, 2);
-}
+std::span<const SimMethod> probe_methods() { return kProbeMethods; }
 
 }  // namespace demlab::lua
