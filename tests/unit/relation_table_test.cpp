@@ -165,6 +165,14 @@ TEST(RelationTable, TheShippedTableLoads) {
   const RelationTable tm = load_relation_table(pm, R, "cimne_bonded");
   EXPECT_EQ(tm.extension, (std::vector<std::string>{"kr", "mr"}));
   EXPECT_GT(tm.ratio_max, 2 * t.ratio_max);
+  // And in 3D (cylinders, tests_lab/studies/moment_bonds_3d.lua): every sample gave both tests.
+  const std::string p3 = shipped_relation_table(3, true);
+  ASSERT_FALSE(p3.empty());
+  const RelationTable t3 = load_relation_table(p3, R, "cimne_bonded");
+  EXPECT_EQ(t3.rows, 24);
+  EXPECT_EQ(t3.extension, (std::vector<std::string>{"kr", "mr"}));
+  EXPECT_LT(t3.a[1], 0.0);
+  EXPECT_TRUE(shipped_relation_table(3).empty());  // no plain 3D table ships yet
 }
 
 }  // namespace
