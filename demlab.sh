@@ -17,7 +17,8 @@ PACKAGES=(build-essential cmake ninja-build pkg-config git
   libeigen3-dev libboost-program-options-dev libhdf5-dev zlib1g-dev liblua5.4-dev
   gnuplot-nox libgtest-dev libbenchmark-dev nlohmann-json3-dev
   libopenmpi-dev openmpi-bin
-  python3)  # the doc test (tests/docs) and bench/*.py; not in a bare debian:12 image
+  python3  # the doc test (tests/docs) and bench/*.py; not in a bare debian:12 image
+  python3-h5py)  # the Python example of docs/run-file.md, run by the doc test
 BUILD_DIR=${DEMLAB_BUILD_DIR:-build}
 FUZZ_PACKAGES=(clang libclang-rt-14-dev)  # libclang-rt: libFuzzer and the sanitizer runtimes (only a Recommends of clang)
 

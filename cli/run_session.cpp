@@ -318,8 +318,8 @@ void RunSession::write() {
   rec.text["sandbox"] = ctx_.sandboxed ? "on" : "off (--unsafe-lua)";
   // The clock is the one thing a pinned run (SOURCE_DATE_EPOCH) must not record.
   if (!reproducible_time())
-    rec.number["meta.wall_time"] = seconds_ + (ck_ && !r_.restart.empty() ? ck_->elapsed_at_checkpoint() : 0.0);
-  rec.number["meta.steps_total"] = static_cast<double>(ctx_.steps);
+    rec.set_meta("wall_time", seconds_ + (ck_ && !r_.restart.empty() ? ck_->elapsed_at_checkpoint() : 0.0));
+  rec.set_meta("steps_total", static_cast<double>(ctx_.steps));
   std::string closing = "wrote " + r_.out + (stopped ? " (marked incomplete)" : "");
   try {
     write_run_file(r_.out, rec);

@@ -359,9 +359,9 @@ int params(lua_State* L) {
       }
     }
     // stack: ... key value; store into result and the record
-    if (lua_type(L, -1) == LUA_TSTRING) rc.record.text["text." + key] = lua_tostring(L, -1);
-    else if (lua_type(L, -1) == LUA_TBOOLEAN) rc.record.number["meta." + key] = lua_toboolean(L, -1);
-    else rc.record.number["meta." + key] = lua_tonumber(L, -1);
+    if (lua_type(L, -1) == LUA_TSTRING) rc.record.set_text(key, lua_tostring(L, -1));
+    else if (lua_type(L, -1) == LUA_TBOOLEAN) rc.record.set_meta(key, lua_toboolean(L, -1));
+    else rc.record.set_meta(key, lua_tonumber(L, -1));
     lua_pushvalue(L, -2);
     lua_insert(L, -2);
     lua_settable(L, 2);
@@ -428,13 +428,22 @@ int set_attr(lua_State* L) {
   return 0;
 }
 
-// demlab.meta(name, value): shorthand for set_attr("meta." .. name) / ("text." .. name).
+// demlab.meta(name, value): a number, boolean or string the protocol stores
+// in the run file (RunRecord::set_meta / set_text: the module names it).
 int meta(lua_State* L) {
   const std::string key = to_attr_key(to_string(L, 1, "meta: name"));
   RunContext& rc = context(L);
-  if (lua_type(L, 2) == LUA_TSTRING) rc.record.text["text." + key] = lua_tostring(L, 2);
-  else if (lua_type(L, 2) == LUA_TBOOLEAN) rc.record.number["meta." + key] = lua_toboolean(L, 2);
-  else rc.record.number["meta." + key] = to_number(L, 2, "meta '" + key + "'");
+  if (lua_type(L, 2) == LUA_TSTRING) rc.record.set_text(key, lua_tostring(L, 2));
+  else if (lua_type(L, 2) == LUA_TBOOLEAN) rc.record.set_meta(key, lua_toboolean(L, 2));
+  else rc.record.set_meta(key, to_number(L, 2, "meta '" + key + "'"));
+  return 0;
+}
+
+// demlab.param(name, value): a micro parameter of the run's contact law
+// (RunRecord::set_param).
+int param(lua_State* L) {
+  const std::string key = to_attr_key(to_string(L, 1, "param: name"));
+  context(L).record.set_param(key, to_number(L, 2, "param '" + key + "'"));
   return 0;
 }
 
@@ -545,6 +554,7 @@ const luaL_Reg kFunctions[] = {
     {"params", guarded<params>},
     {"record", guarded<record>},
     {"set_attr", guarded<set_attr>},
+    {"param", guarded<param>},
     {"get_attr", guarded<get_attr>},
     {"meta", guarded<meta>},
     {"progress", guarded<progress>},

@@ -73,10 +73,8 @@ RunProperties extract(const RunRecord& run, const ExtractOptions& opt) {
   if (dim->second != 2.0 && dim->second != 3.0) input_error(where(run), ": attribute 'dim' is ", dim->second, ", expected 2 or 3");
   p.dim = static_cast<int>(dim->second);
   if (auto law = run.text.find("law"); law != run.text.end()) p.law = law->second;
-  for (const auto& [key, value] : run.number) {
-    if (key.rfind("param.", 0) == 0) p.params[key.substr(6)] = value;
-    if (key.rfind("meta.", 0) == 0) p.meta[key.substr(5)] = value;
-  }
+  p.params = run.params();
+  p.meta = run.metas();
   p.mean_radius = p.meta.count("mean_radius") ? p.meta.at("mean_radius") : kNaN;
 
   const std::size_t rows = required(run, "time", static_cast<std::size_t>(-1)).size();

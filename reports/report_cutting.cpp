@@ -15,10 +15,7 @@ namespace {
 const char* const kRequired[] = {"distance", "force_x", "force_y", "tool_temperature_mean", "tool_temperature_max",
                                  "wear_total", "tool_removed", "heat_generated", "heat_to_walls", "heat_lost"};
 
-double meta(const RunRecord& r, const std::string& key) {
-  auto it = r.number.find("meta." + key);
-  return it == r.number.end() ? NAN : it->second;
-}
+double meta(const RunRecord& r, const std::string& key) { return r.meta_or_nan(key); }
 
 std::string text(const RunRecord& r, const char* key) {
   auto it = r.text.find(key);

@@ -196,12 +196,12 @@ std::vector<std::string> write_sweep_table(const SweepTable& table, const Study&
   rec.text["status"] = "complete";
   rec.text["error"] = "";
   rec.text["protocol"] = "sweep";
-  rec.text["text.study"] = study.name;
-  rec.text["text.study_file"] = study.file;
-  rec.text["text.method"] = to_string(study.method);
+  rec.set_text("study", study.name);
+  rec.set_text("study_file", study.file);
+  rec.set_text("method", to_string(study.method));
   rec.number["seed"] = static_cast<double>(study.seed);
-  rec.number["meta.specimen_seed"] = static_cast<double>(study.specimen_seed);
-  rec.number["meta.samples"] = study.samples;
+  rec.set_meta("specimen_seed", static_cast<double>(study.specimen_seed));
+  rec.set_meta("samples", study.samples);
   rec.number["dim"] = study_dim(study, o);
   for (size_t c = 0; c < table.columns.size(); ++c) {
     rec.series_order.push_back(table.columns[c]);

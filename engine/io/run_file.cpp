@@ -32,6 +32,9 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kSeriesOrderAttr = "series_order";
+const std::string kParamPrefix = "param.";
+const std::string kMetaPrefix = "meta.";
+const std::string kTextPrefix = "text.";
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Owns one HDF5 identifier; the closer matches its kind (file, group, ...).
@@ -615,6 +618,71 @@ const std::string& RunRecord::text_attr(const std::string& key) const {
                 key, "'");
   return it->second;
 }
+
+void RunRecord::set_param(const std::string& key, double value) {
+  const std::string name = kParamPrefix + key;
+  text.erase(name);
+  number[name] = value;
+}
+
+void RunRecord::set_meta(const std::string& key, double value) {
+  const std::string name = kMetaPrefix + key;
+  text.erase(name);
+  number[name] = value;
+}
+
+void RunRecord::set_text(const std::string& key, const std::string& value) {
+  const std::string name = kTextPrefix + key;
+  number.erase(name);
+  text[name] = value;
+}
+
+double RunRecord::param(const std::string& key) const {
+  auto it = number.find(kParamPrefix + key);
+  if (it == number.end())
+    input_error("run file '", source.empty() ? "<in memory>" : source, "': no micro parameter '", key, "' (attribute '",
+                kParamPrefix, key, "')");
+  return it->second;
+}
+
+double RunRecord::meta(const std::string& key) const {
+  auto it = number.find(kMetaPrefix + key);
+  if (it == number.end())
+    input_error("run file '", source.empty() ? "<in memory>" : source, "': no numeric attribute '", kMetaPrefix, key,
+                "'");
+  return it->second;
+}
+
+const std::string& RunRecord::text_value(const std::string& key) const {
+  const std::string* t = find_text(key);
+  if (!t)
+    input_error("run file '", source.empty() ? "<in memory>" : source, "': no text attribute '", kTextPrefix, key, "'");
+  return *t;
+}
+
+double RunRecord::meta_or_nan(const std::string& key) const {
+  auto it = number.find(kMetaPrefix + key);
+  return it == number.end() ? kNaN : it->second;
+}
+
+const std::string* RunRecord::find_text(const std::string& key) const {
+  auto it = text.find(kTextPrefix + key);
+  return it == text.end() ? nullptr : &it->second;
+}
+
+namespace {
+template <class Map>
+Map family(const Map& all, const std::string& prefix) {
+  Map out;
+  for (auto it = all.lower_bound(prefix); it != all.end() && it->first.compare(0, prefix.size(), prefix) == 0; ++it)
+    if (it->first.size() > prefix.size()) out.emplace(it->first.substr(prefix.size()), it->second);
+  return out;
+}
+}  // namespace
+
+std::map<std::string, double> RunRecord::params() const { return family(number, kParamPrefix); }
+std::map<std::string, double> RunRecord::metas() const { return family(number, kMetaPrefix); }
+std::map<std::string, std::string> RunRecord::texts() const { return family(text, kTextPrefix); }
 
 std::size_t RunRecord::rows() const {
   std::size_t n = 0;

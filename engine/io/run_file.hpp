@@ -75,10 +75,32 @@ struct RunRecord {
   // Throws InputError naming the run file and the series when absent.
   const std::vector<double>& column(const std::string& name) const;
   bool has_series(const std::string& name) const { return series.count(name) != 0; }
-  // Root attributes by key; throw InputError naming the run file and the key
-  // when absent (e.g. number_attr("param.knc"), text_attr("law")).
+  // Root attributes by their full name; throw InputError naming the run file
+  // and the name when absent (e.g. number_attr("dim"), text_attr("law")).
   double number_attr(const std::string& key) const;
   const std::string& text_attr(const std::string& key) const;
+
+  // The three families of root attributes. Their spelling in the file
+  // ("param.<key>", "meta.<key>", "text.<key>") belongs to this module alone:
+  // every other part of demlab passes the bare key.
+  //   param: a micro parameter of the contact law (param("knc"))
+  //   meta:  any other number a protocol or demlab stores (meta("dt"));
+  //          a boolean is stored as 0 or 1
+  //   text:  any other string (text_value("shape"))
+  void set_param(const std::string& key, double value);
+  void set_meta(const std::string& key, double value);
+  void set_text(const std::string& key, const std::string& value);
+  // Throw InputError naming the run file and the key when absent.
+  double param(const std::string& key) const;
+  double meta(const std::string& key) const;
+  const std::string& text_value(const std::string& key) const;
+  // NaN / nullptr when absent.
+  double meta_or_nan(const std::string& key) const;
+  const std::string* find_text(const std::string& key) const;
+  // Each family with its keys bare.
+  std::map<std::string, double> params() const;
+  std::map<std::string, double> metas() const;
+  std::map<std::string, std::string> texts() const;
 
   // Appends one record (one row) to the series, for protocols that sample as
   // they go. Columns keep the order in which they first appear. A name not

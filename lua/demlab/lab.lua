@@ -105,7 +105,7 @@ function lab.uniaxial(P)
   demlab.meta("mean_radius", spec.r_mean)
   demlab.meta("thickness", spec.thickness)
   demlab.meta("particles", spec.n)
-  demlab.set_attr("text.shape", spec.shape or "prism")
+  demlab.meta("shape", spec.shape or "prism")
   demlab.meta("dt", spec.sim:time_step())
   local lo, hi = spec.sim:bounds()
   local a = spec.axis

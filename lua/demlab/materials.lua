@@ -41,12 +41,12 @@ end
 function M.record(mat, micro)
   demlab.set_attr("material", mat.name)
   demlab.set_attr("law", mat.law)
-  demlab.set_attr("text.material_file", mat.file)
-  demlab.set_attr("text.material_source", mat.source)
-  demlab.set_attr("meta.density", mat.density)
-  demlab.set_attr("meta.reference_radius", mat.reference_radius)
-  for k, v in pairs(micro) do demlab.set_attr("param." .. k, v) end
-  for k, v in pairs(mat.macro) do demlab.set_attr("meta.target_" .. k, v) end
+  demlab.meta("material_file", mat.file)
+  demlab.meta("material_source", mat.source)
+  demlab.meta("density", mat.density)
+  demlab.meta("reference_radius", mat.reference_radius)
+  for k, v in pairs(micro) do demlab.param(k, v) end
+  for k, v in pairs(mat.macro) do demlab.meta("target_" .. k, v) end
 end
 
 return M

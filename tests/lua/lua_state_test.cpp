@@ -155,6 +155,22 @@ TEST(LuaState, RecordRowsKeepOneLength) {
   EXPECT_EQ(ctx.record.number.at("meta.porosity"), 0.2);
 }
 
+// The protocol passes bare keys; the run-file module spells the attribute.
+TEST(LuaState, ParamAndMetaPassBareKeys) {
+  RunContext ctx;
+  LuaState L(&ctx);
+  EXPECT_EQ(error_of(L, R"(
+    demlab.param("knc", 3e10)
+    demlab.meta("dt", 2e-7)
+    demlab.meta("shape", "prism")
+  )"),
+            "");
+  EXPECT_EQ(ctx.record.params(), (std::map<std::string, double>{{"knc", 3e10}}));
+  EXPECT_EQ(ctx.record.meta("dt"), 2e-7);
+  EXPECT_EQ(ctx.record.text_value("shape"), "prism");
+  EXPECT_NE(error_of(L, "demlab.param('knc', 'stiff')").find("param 'knc'"), std::string::npos);
+}
+
 TEST(LuaState, ParticleFileErrorsNameFileAndLine) {
   const std::string path = temp_file("particles.txt", "# x y r\n0 0 0.001\n0.003 0 abc\n");
   LuaState L;

@@ -510,3 +510,47 @@ TEST(MakeSnapshot, CopiesTheParticleStore) {
 
 }  // namespace
 }  // namespace demlab
+
+namespace demlab {
+namespace {
+
+// The param/meta/text families are named by the run-file module alone: a
+// caller passes the bare key, the file holds "param.<key>" etc. (docs/run-file.md).
+TEST_F(RunFileTest, AttributeFamiliesAreNamedByTheModule) {
+  RunRecord rec;
+  rec.text["status"] = "complete";
+  rec.set_param("knc", 2e10);
+  rec.set_meta("dt", 1e-7);
+  rec.set_meta("gap_check_ok", true);
+  rec.set_text("shape", "prism");
+  rec.number["dim"] = 2;
+  EXPECT_EQ(rec.number.at("param.knc"), 2e10);
+  EXPECT_EQ(rec.number.at("meta.dt"), 1e-7);
+  EXPECT_EQ(rec.text.at("text.shape"), "prism");
+  write_run_file(path("a.h5"), rec);
+
+  const RunRecord back = read_run_file(path("a.h5"));
+  EXPECT_EQ(back.param("knc"), 2e10);
+  EXPECT_EQ(back.meta("dt"), 1e-7);
+  EXPECT_EQ(back.meta("gap_check_ok"), 1.0);
+  EXPECT_EQ(back.text_value("shape"), "prism");
+  EXPECT_TRUE(std::isnan(back.meta_or_nan("absent")));
+  EXPECT_EQ(back.find_text("absent"), nullptr);
+  EXPECT_EQ(back.params(), (std::map<std::string, double>{{"knc", 2e10}}));
+  EXPECT_EQ(back.metas(), (std::map<std::string, double>{{"dt", 1e-7}, {"gap_check_ok", 1.0}}));
+  EXPECT_EQ(back.texts(), (std::map<std::string, std::string>{{"shape", "prism"}}));
+  // "dim" is a plain root attribute, in no family.
+  EXPECT_EQ(back.number_attr("dim"), 2.0);
+  const std::string msg = input_error_message([&] { back.param("kt"); });
+  EXPECT_NE(msg.find("a.h5"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'kt'"), std::string::npos) << msg;
+
+  // A key of one family that becomes the other kind replaces it.
+  rec.set_meta("shape", 3);
+  rec.set_text("dt", "fast");
+  EXPECT_EQ(rec.number.count("meta.dt"), 1u);  // meta.dt and text.dt are different names
+  EXPECT_EQ(rec.text.at("text.dt"), "fast");
+}
+
+}  // namespace
+}  // namespace demlab
