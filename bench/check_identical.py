@@ -8,6 +8,17 @@ metadata block that holds it; then h5dump (hdf5-tools) must show the same
 content. Also compares `demlab bench --dump` of the
 bonded and settling cases (bench/compare_dumps.py with tolerance 0).
 
+When the two binaries write different run-file formats (a change of layout,
+not of results: docs/run-file.md), the files are compared by content instead
+(h5py, python3-h5py): every group, every dataset's type, shape and values bit
+for bit, every attribute's value. Exactly these may differ, and are named in
+the verdict:
+  - storage properties no reader sees in the values: chunking, filters
+    (Fletcher-32), compact or dense storage of links and attributes, the
+    file's free-space and heap layout;
+  - FORMAT_ONLY: what the newer format adds (the root attribute
+    content_digest).
+
 usage: check_identical.py OLD_DEMLAB NEW_DEMLAB [--old-src DIR] [--new-src DIR] [--out DIR] [--quick]
   --old-src, --new-src: the source tree each binary's protocols, protocol
       library (DEMLAB_LUA_PATH) and materials (DEMLAB_MATERIALS) come from;
@@ -81,6 +92,65 @@ def dump(path, rev, rev_to):
     return text.replace(str(path), "RUN").replace(rev, rev_to)
 
 
+# What a newer run-file format adds and the older lacks (see the docstring).
+FORMAT_ONLY_ROOT_ATTRS = {"content_digest"}
+
+
+def content(path, rev, rev_to):
+    """{(object path, what): value} of a run file: groups, datasets (dtype, shape, value bytes) and attributes
+    (values; texts with the revision normalised), without FORMAT_ONLY. Needs h5py."""
+    import h5py
+    import numpy
+
+    out = {}
+
+    def value(v):
+        if isinstance(v, bytes):
+            v = v.decode("utf-8", "replace")
+        if isinstance(v, str):
+            return "str", v.replace(rev, rev_to)
+        a = numpy.asarray(v)
+        return str(a.dtype), a.shape, a.tobytes()
+
+    def attrs(obj, where):
+        for k in obj.attrs:
+            if where == "/" and k in FORMAT_ONLY_ROOT_ATTRS:
+                continue
+            out[(where, "@" + k)] = value(obj.attrs[k])
+
+    def visit(name, obj):
+        where = "/" + name
+        if isinstance(obj, h5py.Dataset):
+            data = obj[()]
+            out[(where, "data")] = (str(obj.dtype), obj.shape, numpy.asarray(data).tobytes())
+        else:
+            out[(where, "group")] = None
+        attrs(obj, where)
+
+    with h5py.File(path, "r") as f:
+        attrs(f, "/")
+        f.visititems(visit)
+    return out
+
+
+def compare_content(a, b, rev_a, rev_b):
+    """'same content' (with what was ignored) when the two files hold the same groups, datasets and attributes;
+    else None, after printing the first differences."""
+    try:
+        ca, cb = content(a, rev_a or "", rev_b or ""), content(b, rev_b or "", rev_b or "")
+    except ImportError:
+        print("  (h5py missing: install python3-h5py to compare files of two formats)", file=sys.stderr)
+        return None
+    differ = sorted(k for k in set(ca) | set(cb) if ca.get(k) != cb.get(k))
+    for k in differ[:10]:
+        print(f"  differs: {k[0]} {k[1]}: {'absent' if k not in ca else 'old'} / {'absent' if k not in cb else 'new'}",
+              file=sys.stderr)
+    if differ:
+        return None
+    return (f"same content ({len(ca)} objects and attributes; storage layout and filters not compared; "
+            f"ignored: {', '.join(sorted(FORMAT_ONLY_ROOT_ATTRS))})")
+
+
 def compare(a, b, rev_a, rev_b):
     """'identical' when the files match byte for byte once the revision is swapped (same length); else
     'identical up to N checksum bytes' when h5dump shows the same content and only the checksum of the
@@ -98,7 +168,38 @@ def compare(a, b, rev_a, rev_b):
     return None
 
 
+def verdict(a, b, rev_a, rev_b, formats_differ):
+    """compare(), or for binaries of two run-file formats compare_content()."""
+    v = compare(a, b, rev_a, rev_b)
+    if v is None and formats_differ:
+        v = compare_content(a, b, rev_a, rev_b)
+    return v
+
+
+def run_file_format(binary):
+    """A tiny run file's bytes from the binary: two binaries of one format write the same bytes."""
+    with tempfile.TemporaryDirectory() as d:
+        proto = pathlib.Path(d) / "p.lua"
+        proto.write_text('demlab.set_attr("test", "")\ndemlab.record{time = 0}\ndemlab.record{time = 1}\n')
+        out = pathlib.Path(d) / "p.h5"
+        env = dict(os.environ, SOURCE_DATE_EPOCH="1700000000")
+        r = subprocess.run([binary, "run", str(proto), "--out", str(out)], capture_output=True, env=env, cwd=d)
+        if r.returncode != 0 or not out.exists():
+            return None
+        data = out.read_bytes()
+        rev = revision(binary)
+        return data.replace(rev.encode(), b"REV" * 20) if rev else data
+
+
 def main():
+    try:
+        import h5py  # noqa: F401  (the content comparison needs it)
+    except ImportError:
+        # Debian's python3-h5py is installed for Debian's interpreter, which another python3 first on PATH
+        # (pyenv, a venv) does not see: run this script with that one.
+        system = "/usr/bin/python3"
+        if os.path.exists(system) and os.path.realpath(sys.executable) != os.path.realpath(system):
+            os.execv(system, [system, *sys.argv])
     ap = argparse.ArgumentParser()
     ap.add_argument("old")
     ap.add_argument("new")
@@ -114,6 +215,11 @@ def main():
             "new": pathlib.Path(a.new_src) if a.new_src else tree_of(a.new)}
     print(f"old: {a.old} with {srcs['old']}\nnew: {a.new} with {srcs['new']}", flush=True)
     rev_old, rev_new = revision(a.old), revision(a.new)
+    fmt_old, fmt_new = run_file_format(a.old), run_file_format(a.new)
+    formats_differ = fmt_old is None or fmt_new is None or len(fmt_old) != len(fmt_new) or \
+        sum(x != y for x, y in zip(fmt_old, fmt_new)) > 4
+    if formats_differ:
+        print("the two binaries write different run-file formats: files are compared by content", flush=True)
     differ = 0
     for k, case in enumerate(CASES):
         if a.quick and k not in QUICK:
@@ -125,9 +231,10 @@ def main():
             d.mkdir(exist_ok=True)
             run(binary, srcs[tag], case, d / f"{name}.h5")
             files.append(d / f"{name}.h5")
-        verdict = compare(files[0], files[1], rev_old, rev_new)
-        differ += verdict is None
-        print(f"{verdict or 'DIFFERENT'}  {name}  ({files[0].stat().st_size} bytes)", flush=True)
+        v = verdict(files[0], files[1], rev_old, rev_new, formats_differ)
+        differ += v is None
+        print(f"{v or 'DIFFERENT'}  {name}  ({files[0].stat().st_size} bytes"
+              f"{'' if files[0].stat().st_size == files[1].stat().st_size else f', new {files[1].stat().st_size}'})", flush=True)
     for case, dim in BENCH:
         if a.quick and case != "bonded_block_3d":
             continue

@@ -15,6 +15,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -36,6 +38,19 @@ const std::string kParamPrefix = "param.";
 const std::string kMetaPrefix = "meta.";
 const std::string kTextPrefix = "text.";
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// The digest of the record's content (see content_digest), a root attribute.
+constexpr const char* kDigestAttr = "content_digest";
+constexpr const char* kDigestScheme = "fnv1a64:";
+// Values per chunk of a dataset: 512 KiB, so a reader checks and converts a
+// snapshot of a million particles piecewise.
+constexpr hsize_t kChunkValues = hsize_t(1) << 16;
+// Links or attributes an object keeps in its header (compact storage).
+constexpr unsigned kMaxCompact = 65535;
+// The reader's bounds: a damaged or foreign file cannot make it allocate
+// without limit. A run file holds protocol and material sources as text
+// attributes (kilobytes); snapshots of millions of particles are datasets.
+constexpr std::size_t kMaxTextBytes = std::size_t(1) << 26;  // 64 MiB
+constexpr std::size_t kMaxNames = 100000;                      // attributes or links of one object
 
 // Owns one HDF5 identifier; the closer matches its kind (file, group, ...).
 class H5Id {
@@ -105,6 +120,89 @@ std::string hdf5_reason() {
   return desc.empty() ? std::string() : " (HDF5: " + desc + ")";
 }
 
+// A 64-bit FNV-1a digest of a record's content, in a canonical order (every
+// string length-prefixed, every double by its bits). HDF5's checksums cover
+// the object headers, B-trees and chunk data, but not every byte a value can
+// sit in (a text attribute over 4 KiB is a "huge" heap object, stored
+// unchecked): the digest, written with the file and recomputed from what was
+// read, is the last word on whether what was read is what was written.
+class Digest {
+ public:
+  void bytes(const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) h_ = (h_ ^ b[i]) * 0x100000001b3ULL;
+  }
+  void count(std::size_t n) {
+    const std::uint64_t v = n;
+    bytes(&v, sizeof v);
+  }
+  void text(const std::string& s) {
+    count(s.size());
+    bytes(s.data(), s.size());
+  }
+  void number(double v) { bytes(&v, sizeof v); }
+  void numbers(const std::vector<double>& v) {
+    count(v.size());
+    bytes(v.data(), v.size() * sizeof(double));
+  }
+  std::string hex() const {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h_));
+    return kDigestScheme + std::string(buf);
+  }
+
+ private:
+  std::uint64_t h_ = 0xcbf29ce484222325ULL;
+};
+
+// order: the column order as stored (series_order).
+std::string content_digest(const RunRecord& run, const std::vector<std::string>& order) {
+  Digest d;
+  d.count(run.text.size());
+  for (const auto& [k, v] : run.text) d.text(k), d.text(v);
+  d.count(run.number.size());
+  for (const auto& [k, v] : run.number) d.text(k), d.number(v);
+  d.count(order.size());
+  for (const auto& name : order) d.text(name), d.numbers(run.series.at(name));
+  d.count(run.snapshots.size());
+  for (const Snapshot& s : run.snapshots) {
+    d.count(static_cast<std::size_t>(s.dim));
+    d.count(static_cast<std::size_t>(s.step));
+    d.number(s.time);
+    d.numbers(s.x);
+    d.numbers(s.r);
+    d.numbers(s.v);
+    d.count(s.fields.size());
+    for (const auto& [k, v] : s.fields) d.text(k), d.numbers(v);
+  }
+  return d.hex();
+}
+
+// What makes a record's values unusable, or "": the numbers that must be
+// finite and in range (dim, seed, micro parameters, snapshot radii, times and
+// steps). Series may hold NaN (a sample not taken) and a diverged run's
+// snapshot may hold non-finite positions, so those are not checked.
+std::string value_problem(const RunRecord& run) {
+  if (auto it = run.number.find("dim"); it != run.number.end() && it->second != 2.0 && it->second != 3.0)
+    return "attribute 'dim' is " + std::to_string(it->second) + ", expected 2 or 3";
+  if (auto it = run.number.find("seed"); it != run.number.end()) {
+    const double s = it->second;
+    if (!(s >= 0.0 && s <= 9007199254740992.0 && std::floor(s) == s))
+      return "attribute 'seed' is " + std::to_string(s) + ", expected a whole number in [0, 2^53]";
+  }
+  for (const auto& [key, value] : run.params())
+    if (!std::isfinite(value)) return "micro parameter '" + key + "' is " + std::to_string(value) + ", expected a finite number";
+  for (std::size_t k = 0; k < run.snapshots.size(); ++k) {
+    const Snapshot& s = run.snapshots[k];
+    const std::string where = "snapshot " + std::to_string(k) + ": ";
+    if (!std::isfinite(s.time)) return where + "time is not finite";
+    if (s.step < 0) return where + "step " + std::to_string(s.step) + ", expected >= 0";
+    for (double r : s.r)
+      if (!(r > 0.0 && std::isfinite(r))) return where + "radius " + std::to_string(r) + ", expected > 0 and finite";
+  }
+  return {};
+}
+
 bool is_group(hid_t loc, const std::string& name) {
   if (H5Lexists(loc, name.c_str(), H5P_DEFAULT) <= 0) return false;
   H5Id obj(H5Oopen(loc, name.c_str(), H5P_DEFAULT), H5Oclose);
@@ -164,6 +262,8 @@ class Writer {
                std::vector<hsize_t> dims) const {
     H5Id space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
     H5Id dcpl = untimed(H5P_DATASET_CREATE, "dataset '" + what + "'");
+    checksummed(dcpl.get(), dims, what);
+    compact(dcpl.get(), false, "dataset '" + what + "'");
     H5Id set(H5Dcreate2(loc, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, dcpl.get(),
                         H5P_DEFAULT),
              H5Dclose);
@@ -174,14 +274,42 @@ class Writer {
       fail("dataset '" + what + "'");
   }
 
+  // Fletcher-32 on the data (HDF5 checks it on every read), which needs
+  // chunked storage: chunks of whole rows, at most kChunkValues values each.
+  // An empty dataset has no data to check and stays contiguous (a chunk
+  // cannot be larger than a fixed dimension of 0).
+  void checksummed(hid_t dcpl, const std::vector<hsize_t>& dims, const std::string& what) const {
+    hsize_t n = 1;
+    for (hsize_t d : dims) n *= d;
+    if (n == 0) return;
+    std::vector<hsize_t> chunk = dims;
+    const hsize_t per_row = n / dims[0];
+    chunk[0] = std::max<hsize_t>(1, std::min<hsize_t>(dims[0], kChunkValues / per_row));
+    if (H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()) < 0 || H5Pset_fletcher32(dcpl) < 0)
+      fail("checksummed storage for dataset '" + what + "'");
+  }
+
   H5Id group(hid_t loc, const std::string& name, const std::string& what) const {
     H5Id gcpl = untimed(H5P_GROUP_CREATE, "group '" + what + "'");
+    compact(gcpl.get(), true, "group '" + what + "'");
     H5Id g(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose);
     if (!g.valid()) fail("group '" + what + "'");
     return g;
   }
 
- private:
+  // Links and attributes kept in the object header (compact storage) however
+  // many there are, not in a fractal heap with a B-tree (dense storage, by
+  // default beyond 8): the header is checksummed as a whole and read in one
+  // piece, whereas libhdf5 1.10.8 frees uninitialised pointers when a
+  // damaged dense link table fails half-way through H5Literate (found by
+  // tests/reports/run_file_corruption_test.cpp). An attribute too large for
+  // a header message (64 KiB) still goes to dense storage.
+  void compact(hid_t cpl, bool links, const std::string& what) const {
+    if (H5Pset_attr_phase_change(cpl, kMaxCompact, kMaxCompact) < 0 ||
+        (links && H5Pset_link_phase_change(cpl, kMaxCompact, kMaxCompact) < 0))
+      fail("compact storage for " + what);
+  }
+
   // HDF5 stamps every object header with its creation and modification times
   // by default; those would make two runs of the same protocol and seed
   // differ byte for byte. The only time a run file holds is the "created"
@@ -192,6 +320,7 @@ class Writer {
     return plist;
   }
 
+ private:
   std::string path_;
 };
 
@@ -207,13 +336,13 @@ std::vector<std::string> validate_record(const std::string& path, const RunRecor
     input_error(ctx, "status '", status->second, "', expected \"complete\" or \"incomplete\"");
 
   for (const auto& [key, value] : run.text) {
-    if (key.empty() || key == kSeriesOrderAttr)
+    if (key.empty() || key == kSeriesOrderAttr || key == kDigestAttr)
       input_error(ctx, "text attribute name '", key, "' is reserved or empty");
     if (run.number.count(key))
       input_error(ctx, "attribute '", key, "' is both a text and a number attribute");
   }
   for (const auto& [key, value] : run.number)
-    if (key.empty() || key == kSeriesOrderAttr)
+    if (key.empty() || key == kSeriesOrderAttr || key == kDigestAttr)
       input_error(ctx, "number attribute name '", key, "' is reserved or empty");
 
   std::vector<std::string> order;
@@ -237,6 +366,7 @@ std::vector<std::string> validate_record(const std::string& path, const RunRecor
                   "' has ", first.size(), " (all series must be of one length)");
   }
 
+  if (const std::string bad = value_problem(run); !bad.empty()) input_error(ctx, bad);
   for (std::size_t k = 0; k < run.snapshots.size(); ++k) {
     const Snapshot& s = run.snapshots[k];
     const std::string where = ctx + "snapshot " + std::to_string(k) + ": ";
@@ -269,6 +399,7 @@ void write_hdf5(const std::string& tmp, const std::string& path, const RunRecord
   // The root group's creation times too, or two writes of one record differ.
   H5Id fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
   if (!fcpl.valid() || H5Pset_obj_track_times(fcpl.get(), 0) < 0) w.fail("file creation properties of '" + tmp + "'");
+  w.compact(fcpl.get(), true, "the root group");
   H5Id file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose);
   if (!file.valid()) w.fail("'" + tmp + "'");
   const hid_t root = file.get();
@@ -280,6 +411,7 @@ void write_hdf5(const std::string& tmp, const std::string& path, const RunRecord
   std::string joined;
   for (const auto& name : order) joined += name + "\n";
   w.string_attr(root, kSeriesOrderAttr, joined);
+  w.string_attr(root, kDigestAttr, content_digest(run, order));
 
   {
     H5Id series = w.group(root, "series", "/series");
@@ -327,8 +459,9 @@ class Reader {
   explicit Reader(std::string path) : path_(std::move(path)) {}
   void set_file_bytes(hsize_t n) { file_bytes_ = n; }  // 0: unknown
 
+  // Every failure past "the file exists" is a damaged (or foreign) file.
   [[noreturn]] void fail(const std::string& what) const {
-    input_error("run file '", path_, "': ", what, hdf5_reason());
+    input_error("damaged run file '", path_, "': ", what, hdf5_reason());
   }
 
   // Names of the attributes on obj, or the links in a group.
@@ -337,6 +470,7 @@ class Reader {
     hsize_t idx = 0;
     if (H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, &idx, collect_attr, &names) < 0)
       fail("cannot list the attributes of '" + where + "'");
+    if (names.size() > kMaxNames) fail("'" + where + "' has " + std::to_string(names.size()) + " attributes, more than a run file holds");
     return names;
   }
   std::vector<std::string> link_names(hid_t group, const std::string& where) const {
@@ -344,6 +478,7 @@ class Reader {
     hsize_t idx = 0;
     if (H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, &idx, collect_link, &names) < 0)
       fail("cannot list the members of '" + where + "'");
+    if (names.size() > kMaxNames) fail("'" + where + "' has " + std::to_string(names.size()) + " members, more than a run file holds");
     return names;
   }
 
@@ -381,12 +516,14 @@ class Reader {
       char* p = nullptr;
       if (H5Aread(a.get(), mem.get(), &p) < 0) fail("cannot read " + what);
       if (p) {
-        v.text = p;
+        const std::size_t len = strnlen(p, kMaxTextBytes + 1);
+        v.text.assign(p, std::min(len, kMaxTextBytes));
         H5free_memory(p);
+        if (len > kMaxTextBytes) fail(what + " is a string of more than 64 MiB");
       }
     } else {
       const std::size_t size = H5Tget_size(type.get());
-      if (file_bytes_ > 0 && size > file_bytes_)
+      if ((file_bytes_ > 0 && size > file_bytes_) || size > kMaxTextBytes)
         fail(what + " claims a string of " + std::to_string(size) + " bytes but the file has " +
              std::to_string(file_bytes_) + " (truncated or damaged)");
       std::string buf(size, '\0');
@@ -427,9 +564,10 @@ class Reader {
       fail("cannot read the shape of '" + what + "'");
     // A damaged dataspace can claim any shape: count in a way that cannot
     // wrap (a wrapped count would let HDF5 write past the buffer) and refuse
-    // more values than the file can hold before allocating them. Compact and
-    // contiguous data (what demlab writes) are stored uncompressed in the
-    // file; chunked data may be compressed, so only the absolute cap applies.
+    // more values than the file can hold before allocating them. Data without
+    // a compression filter (what demlab writes: contiguous, or chunked with
+    // only Fletcher-32) take their full size in the file; compressed chunks
+    // may not, so only the absolute cap applies to them.
     constexpr hsize_t kMaxValues = hsize_t(1) << 31;  // 16 GiB of doubles
     hsize_t n = 1;
     for (hsize_t d : dims) {
@@ -440,7 +578,8 @@ class Reader {
     H5Id dcpl(H5Dget_create_plist(set.get()), H5Pclose);
     const H5D_layout_t layout = dcpl.valid() ? H5Pget_layout(dcpl.get()) : H5D_LAYOUT_ERROR;
     const std::size_t value_size = H5Tget_size(type.get());
-    if (layout != H5D_CHUNKED && file_bytes_ > 0 && value_size > 0 && n > file_bytes_ / value_size)
+    if (layout == H5D_LAYOUT_ERROR) fail("cannot read the storage layout of '" + what + "'");
+    if (!compressed(dcpl.get()) && file_bytes_ > 0 && value_size > 0 && n > file_bytes_ / value_size)
       fail("dataset '" + what + "' claims " + std::to_string(n) + " values of " + std::to_string(value_size) +
            " bytes but the file has " + std::to_string(file_bytes_) + " bytes (truncated or damaged)");
     std::vector<double> out(n);
@@ -451,6 +590,22 @@ class Reader {
   }
 
  private:
+  // A filter other than Fletcher-32 (deflate, szip, a plugin's): the data
+  // may take fewer bytes than its values. Unknown when the filters cannot be
+  // read, which counts as compressed (only the absolute cap then applies).
+  static bool compressed(hid_t dcpl) {
+    const int nf = H5Pget_nfilters(dcpl);
+    if (nf < 0) return true;
+    for (int i = 0; i < nf; ++i) {
+      unsigned flags = 0, config = 0;
+      std::size_t nelmts = 0;
+      if (H5Pget_filter2(dcpl, static_cast<unsigned>(i), &flags, &nelmts, nullptr, 0, nullptr, &config) !=
+          H5Z_FILTER_FLETCHER32)
+        return true;
+    }
+    return false;
+  }
+
   static herr_t collect_attr(hid_t, const char* name, const H5A_info_t*, void* data) {
     try {
       static_cast<std::vector<std::string>*>(data)->emplace_back(name);
@@ -552,7 +707,10 @@ void read_snapshots(const Reader& rd, hid_t file, RunRecord& run) {
     H5Id g(H5Gopen2(snaps.get(), name.c_str(), H5P_DEFAULT), H5Gclose);
     Snapshot s;
     s.time = rd.number_attr(g.get(), "time", where);
-    s.step = static_cast<long>(rd.number_attr(g.get(), "step", where));
+    const double step = rd.number_attr(g.get(), "step", where);
+    if (!(step >= 0.0 && step <= 9007199254740992.0 && std::floor(step) == step))
+      rd.fail("attribute 'step' of '" + where + "' is " + std::to_string(step) + ", expected a whole number >= 0");
+    s.step = static_cast<long>(step);
 
     std::vector<hsize_t> xd, rdims;
     if (H5Lexists(g.get(), "x", H5P_DEFAULT) <= 0) rd.fail("missing dataset '" + where + "/x'");
@@ -759,7 +917,7 @@ RunRecord read_run_file(const std::string& path) {
   }
   if (H5Fis_hdf5(path.c_str()) <= 0) {
     H5Eclear2(H5E_DEFAULT);
-    input_error("run file '", path, "': not an HDF5 file");
+    input_error("damaged run file '", path, "': not an HDF5 file (no HDF5 signature)");
   }
   H5Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.valid()) rd.fail("an HDF5 file that cannot be opened (truncated or corrupt?)");
@@ -767,13 +925,16 @@ RunRecord read_run_file(const std::string& path) {
   RunRecord run;
   run.source = path;
   bool has_order = false;
-  std::string order_text;
+  std::string order_text, digest;
   for (const auto& name : rd.attr_names(file.get(), "/")) {
     const auto v = rd.attr(file.get(), name, "attribute '" + name + "'");
     if (name == kSeriesOrderAttr) {
       if (v.kind != Reader::Kind::kString) rd.fail("attribute 'series_order' is not a string");
       has_order = true;
       order_text = v.text;
+    } else if (name == kDigestAttr) {
+      if (v.kind != Reader::Kind::kString) rd.fail("attribute 'content_digest' is not a string");
+      digest = v.text;
     } else if (v.kind == Reader::Kind::kString) {
       run.text[name] = v.text;
     } else {
@@ -788,6 +949,12 @@ RunRecord read_run_file(const std::string& path) {
 
   read_series(rd, file.get(), run, has_order, order_text);
   read_snapshots(rd, file.get(), run);
+  if (const std::string bad = value_problem(run); !bad.empty()) rd.fail(bad);
+  // Files written before the digest existed have none and are read as they are.
+  if (!digest.empty() && digest != content_digest(run, run.series_order))
+    rd.fail("the content read does not match the file's content_digest (" + digest +
+            "): a changed byte that HDF5's checksums do not cover");
+  if (file.close() < 0) rd.fail("closing the file failed");
   return run;
 }
 

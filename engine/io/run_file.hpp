@@ -30,6 +30,14 @@
 // Writing goes to "<path>.tmp" and is renamed onto <path> only when the file
 // is complete and closed, so a crash never leaves a file that looks finished.
 //
+// Integrity (docs/run-file.md "Integrity"): the 1.10 file format (checksummed
+// superblock and object headers), links and attributes kept in the object
+// headers, Fletcher-32 on every non-empty dataset (chunked), and a root
+// attribute content_digest ("fnv1a64:<16 hex digits>") over the record's
+// content. read_run_file checks all of them (the digest when present: files
+// written before it are read without), and every size, count and value range
+// before use; any failure is an InputError "damaged run file 'PATH': what".
+//
 // Storage details (what read_run_file accepts; other writers such as h5py may
 // produce the same):
 //   - text attributes are variable-length UTF-8 strings (fixed-length strings

@@ -1,10 +1,12 @@
 // Writes the seed corpus of fuzz_run_file: small run files as demlab writes
 // them (series, text and number attributes, 2D and 3D snapshots with
-// velocities and fields), so the fuzzer starts from real HDF5 structure.
+// velocities and fields), so the fuzzer starts from real HDF5 structure;
+// among them the three kinds of tests/reports/run_file_corruption_test.cpp.
 #include <cstdio>
 #include <filesystem>
 
 #include "engine/io/run_file.hpp"
+#include "tests/support/small_runs.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2) {
@@ -43,5 +45,6 @@ int main(int argc, char** argv) {
   RunRecord c;
   c.text["status"] = "complete";
   write_run_file(dir + "/empty.h5", c);
+  for (const auto& [name, run] : test::small_runs()) write_run_file(dir + "/" + name + ".h5", run);
   return 0;
 }

@@ -1,9 +1,10 @@
 // Run files a person may hand over damaged: truncated at 40 lengths (each
 // must be refused with an InputError naming the file) and with random bytes
-// flipped in 60 copies (each must be refused cleanly or still read: a flip
-// in raw data changes a value, which no format can tell). No crash, no
-// other exception. Before run files used the 1.10 format (checksummed
-// metadata), a flipped object-header byte crashed libhdf5 1.10.8 in H5Fclose.
+// flipped in 60 copies (each must be refused cleanly or still read). No
+// crash, no other exception. Before run files used the 1.10 format
+// (checksummed metadata), a flipped object-header byte crashed libhdf5
+// 1.10.8 in H5Fclose. tests/reports/run_file_corruption_test.cpp holds the
+// stronger claim: a copy still read holds exactly what was written.
 #include <gtest/gtest.h>
 
 #include <filesystem>

@@ -554,3 +554,87 @@ TEST_F(RunFileTest, AttributeFamiliesAreNamedByTheModule) {
 
 }  // namespace
 }  // namespace demlab
+
+namespace demlab {
+namespace {
+
+// Every dataset demlab writes carries Fletcher-32 (chunked storage), the file
+// is in the 1.10 format (checksummed metadata), and links and attributes
+// stay in their (checksummed) object headers.
+TEST_F(RunFileTest, DatasetsAreChecksummedAndHeadersCompact) {
+  const std::string p = path("run.h5");
+  write_run_file(p, full_record());
+  hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  for (const char* name : {"/series/time", "/series/stress_axial", "/snapshots/0/x", "/snapshots/0/r"}) {
+    hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+    ASSERT_GE(d, 0) << name;
+    hid_t dcpl = H5Dget_create_plist(d);
+    EXPECT_EQ(H5Pget_layout(dcpl), H5D_CHUNKED) << name;
+    ASSERT_EQ(H5Pget_nfilters(dcpl), 1) << name;
+    unsigned flags = 0, config = 0;
+    size_t nelmts = 0;
+    EXPECT_EQ(H5Pget_filter2(dcpl, 0, &flags, &nelmts, nullptr, 0, nullptr, &config), H5Z_FILTER_FLETCHER32) << name;
+    H5Pclose(dcpl);
+    H5Dclose(d);
+  }
+  hid_t fapl = H5Fget_access_plist(f);
+  H5F_libver_t lo{}, hi{};
+  H5Pget_libver_bounds(fapl, &lo, &hi);
+  EXPECT_EQ(lo, H5F_LIBVER_V110);
+  H5Pclose(fapl);
+  H5G_info_t info{};
+  H5Gget_info_by_name(f, "series", &info, H5P_DEFAULT);
+  EXPECT_EQ(info.storage_type, H5G_STORAGE_TYPE_COMPACT);
+  H5Fclose(f);
+}
+
+// A value changed behind the checksums' back (here by HDF5 itself, which
+// recomputes them) is caught by the content digest.
+TEST_F(RunFileTest, ContentChangedUnderValidChecksumsIsRefused) {
+  const std::string p = path("run.h5");
+  write_run_file(p, full_record());
+  {
+    hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    hid_t d = H5Dopen2(f, "/series/stress_axial", H5P_DEFAULT);
+    std::vector<double> v(static_cast<size_t>(H5Sget_simple_extent_npoints(H5Dget_space(d))));
+    H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    v[1] *= 1e251;  // the ν' = 1.2e251 of issue 20
+    H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Dclose(d);
+    H5Fclose(f);
+  }
+  const std::string msg = input_error_message([&] { read_run_file(p); });
+  EXPECT_EQ(msg.rfind("damaged run file '" + p + "': ", 0), 0u) << msg;
+  EXPECT_NE(msg.find("content_digest"), std::string::npos) << msg;
+}
+
+// Values the reader checks before anyone uses them, in files of any writer.
+TEST_F(RunFileTest, ValuesOutOfRangeAreRefusedNamingTheAttribute) {
+  auto refused = [&](const std::string& name, const char* key, double value) {
+    const std::string p = path(name);
+    {
+      RawFile f(p);
+      f.text("status", "complete", true);
+      hid_t space = H5Screate(H5S_SCALAR);
+      hid_t a = H5Acreate2(f.id, key, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+      H5Awrite(a, H5T_NATIVE_DOUBLE, &value);
+      H5Aclose(a);
+      H5Sclose(space);
+    }
+    return input_error_message([&] { read_run_file(p); });
+  };
+  EXPECT_NE(refused("dim.h5", "dim", 7).find("'dim' is 7"), std::string::npos);
+  EXPECT_NE(refused("seed.h5", "seed", -1).find("'seed'"), std::string::npos);
+  EXPECT_NE(refused("knc.h5", "param.knc", NAN).find("micro parameter 'knc'"), std::string::npos);
+  EXPECT_THROW(write_run_file(path("w.h5"), [] {
+                 RunRecord r;
+                 r.text["status"] = "complete";
+                 r.number["dim"] = 4;
+                 return r;
+               }()),
+               InputError);
+}
+
+}  // namespace
+}  // namespace demlab
