@@ -16,8 +16,9 @@ the verdict:
   - storage properties no reader sees in the values: chunking, filters
     (Fletcher-32), compact or dense storage of links and attributes, the
     file's free-space and heap layout;
-  - FORMAT_ONLY: what the newer format adds (the root attribute
-    content_digest).
+  - FORMAT_ONLY: what the newer format adds: the root attribute
+    content_digest, the "units" attribute of every dataset and the group
+    /units (one unit per numeric root attribute).
 
 usage: check_identical.py OLD_DEMLAB NEW_DEMLAB [--old-src DIR] [--new-src DIR] [--out DIR] [--quick]
   --old-src, --new-src: the source tree each binary's protocols, protocol
@@ -94,6 +95,8 @@ def dump(path, rev, rev_to):
 
 # What a newer run-file format adds and the older lacks (see the docstring).
 FORMAT_ONLY_ROOT_ATTRS = {"content_digest"}
+FORMAT_ONLY_DATASET_ATTRS = {"units"}
+FORMAT_ONLY_GROUPS = {"/units"}
 
 
 def content(path, rev, rev_to):
@@ -112,20 +115,22 @@ def content(path, rev, rev_to):
         a = numpy.asarray(v)
         return str(a.dtype), a.shape, a.tobytes()
 
-    def attrs(obj, where):
+    def attrs(obj, where, dataset=False):
         for k in obj.attrs:
-            if where == "/" and k in FORMAT_ONLY_ROOT_ATTRS:
+            if (where == "/" and k in FORMAT_ONLY_ROOT_ATTRS) or (dataset and k in FORMAT_ONLY_DATASET_ATTRS):
                 continue
             out[(where, "@" + k)] = value(obj.attrs[k])
 
     def visit(name, obj):
         where = "/" + name
+        if any(where == g or where.startswith(g + "/") for g in FORMAT_ONLY_GROUPS):
+            return
         if isinstance(obj, h5py.Dataset):
             data = obj[()]
             out[(where, "data")] = (str(obj.dtype), obj.shape, numpy.asarray(data).tobytes())
         else:
             out[(where, "group")] = None
-        attrs(obj, where)
+        attrs(obj, where, isinstance(obj, h5py.Dataset))
 
     with h5py.File(path, "r") as f:
         attrs(f, "/")
@@ -148,7 +153,8 @@ def compare_content(a, b, rev_a, rev_b):
     if differ:
         return None
     return (f"same content ({len(ca)} objects and attributes; storage layout and filters not compared; "
-            f"ignored: {', '.join(sorted(FORMAT_ONLY_ROOT_ATTRS))})")
+            f"ignored: root {', '.join(sorted(FORMAT_ONLY_ROOT_ATTRS))}, dataset "
+            f"{', '.join(sorted(FORMAT_ONLY_DATASET_ATTRS))}, group {', '.join(sorted(FORMAT_ONLY_GROUPS))})")
 
 
 def compare(a, b, rev_a, rev_b):

@@ -428,22 +428,59 @@ int set_attr(lua_State* L) {
   return 0;
 }
 
-// demlab.meta(name, value): a number, boolean or string the protocol stores
-// in the run file (RunRecord::set_meta / set_text: the module names it).
+// A unit argument: absent, or a short string (docs/run-file.md spells them).
+std::string unit_arg(lua_State* L, int index, const std::string& what) {
+  if (lua_isnoneornil(L, index)) return {};
+  const std::string unit = to_string(L, index, what + ": unit");
+  if (unit.size() > 64 || unit.find_first_of("\n,") != std::string::npos)
+    input_error(what, ": unit '", unit, "': expected a short SI unit such as Pa, m/s or 1");
+  return unit;
+}
+
+// demlab.meta(name, value [, unit]): a number, boolean or string the protocol
+// stores in the run file (RunRecord::set_meta / set_text: the module names it).
 int meta(lua_State* L) {
   const std::string key = to_attr_key(to_string(L, 1, "meta: name"));
   RunContext& rc = context(L);
+  const std::string unit = unit_arg(L, 3, "meta '" + key + "'");
   if (lua_type(L, 2) == LUA_TSTRING) rc.record.set_text(key, lua_tostring(L, 2));
-  else if (lua_type(L, 2) == LUA_TBOOLEAN) rc.record.set_meta(key, lua_toboolean(L, 2));
-  else rc.record.set_meta(key, to_number(L, 2, "meta '" + key + "'"));
+  else if (lua_type(L, 2) == LUA_TBOOLEAN) rc.record.set_meta(key, lua_toboolean(L, 2), unit);
+  else rc.record.set_meta(key, to_number(L, 2, "meta '" + key + "'"), unit);
   return 0;
 }
 
 // demlab.param(name, value): a micro parameter of the run's contact law
-// (RunRecord::set_param).
+// (RunRecord::set_param), with its unit from the law's schema when the run
+// file already names the law and the dimension (set_attr "law", "dim").
 int param(lua_State* L) {
   const std::string key = to_attr_key(to_string(L, 1, "param: name"));
-  context(L).record.set_param(key, to_number(L, 2, "param '" + key + "'"));
+  RunRecord& rec = context(L).record;
+  std::string unit;
+  auto law = rec.text.find("law");
+  auto dim = rec.number.find("dim");
+  if (law != rec.text.end() && dim != rec.number.end())
+    for (const LawInfo& row : law_registry().rows())
+      if (law->second == row.name())
+        if (const ParamSpec* spec = row.schema->find(key)) unit = si_unit(spec->kind, static_cast<int>(dim->second));
+  rec.set_param(key, to_number(L, 2, "param '" + key + "'"), unit);
+  return 0;
+}
+
+// demlab.units{name = unit, ...}: the units of series the protocol records
+// (the standard series have theirs; docs/run-file.md).
+int units(lua_State* L) {
+  check_table(L, 1, "units");
+  RunRecord& rec = context(L).record;
+  lua_pushnil(L);
+  while (lua_next(L, 1) != 0) {
+    if (lua_type(L, -2) != LUA_TSTRING || lua_type(L, -1) != LUA_TSTRING) {
+      lua_pop(L, 2);
+      input_error("units: expected a table of series name = unit (strings)");
+    }
+    const std::string name = to_attr_key(lua_tostring(L, -2));
+    rec.series_units[name] = unit_arg(L, -1, "units '" + name + "'");
+    lua_pop(L, 1);
+  }
   return 0;
 }
 
@@ -555,6 +592,7 @@ const luaL_Reg kFunctions[] = {
     {"record", guarded<record>},
     {"set_attr", guarded<set_attr>},
     {"param", guarded<param>},
+    {"units", guarded<units>},
     {"get_attr", guarded<get_attr>},
     {"meta", guarded<meta>},
     {"progress", guarded<progress>},

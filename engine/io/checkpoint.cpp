@@ -47,6 +47,8 @@ void serialize_record(Archive& ar, RunRecord& rec) {
     for (std::string& name : rec.series_order) ar.text(name);
   }
   string_map(ar, "series", rec.series, [&](std::vector<double>& v) { ar.array("values", v); });
+  string_map(ar, "series_units", rec.series_units, [&](std::string& v) { ar.text(v); });
+  string_map(ar, "attr_units", rec.attr_units, [&](std::string& v) { ar.text(v); });
   Archive::Name n(ar, "snapshots");
   const uint64_t k = ar.count(rec.snapshots.size(), sizeof(int32_t) + sizeof(int64_t) + 5 * sizeof(uint64_t));
   if (ar.loading()) rec.snapshots.assign(k, Snapshot{});

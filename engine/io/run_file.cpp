@@ -34,6 +34,36 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kSeriesOrderAttr = "series_order";
+// The unit attribute of a dataset, and the group of the root attributes' units.
+constexpr const char* kUnitsAttr = "units";
+constexpr const char* kUnitsGroup = "units";
+
+struct UnitRow {
+  const char* name;
+  const char* unit;
+};
+// The standard series (run_file.hpp) and what demlab itself writes; a
+// protocol declares the units of what it adds (RunRecord::series_units).
+constexpr UnitRow kStandardSeriesUnits[] = {
+    {"time", "s"},           {"strain_axial", "1"}, {"strain_lateral", "1"}, {"stress_axial", "Pa"},
+    {"bonds_intact", "1"},   {"broken_tension", "1"}, {"broken_shear", "1"}, {"e_kinetic", "J"},
+    {"e_elastic", "J"},      {"e_dissipated", "J"},   {"e_external", "J"},   {"unbalanced", "1"},
+};
+constexpr UnitRow kStandardAttrUnits[] = {
+    {"dim", "1"}, {"seed", "1"}, {"meta.wall_time", "s"}, {"meta.steps_total", "1"},
+};
+// Snapshot datasets, and the per-particle fields demlab writes.
+constexpr UnitRow kSnapshotUnits[] = {
+    {"x", "m"}, {"r", "m"}, {"v", "m/s"}, {"id", "1"}, {"material", "1"}, {"group", "1"}, {"bonds", "1"},
+    {"temperature", "K"}, {"wear", "m"}, {"tool", "1"},
+};
+
+template <std::size_t N>
+std::string standard_unit(const UnitRow (&table)[N], const std::string& name) {
+  for (const UnitRow& row : table)
+    if (name == row.name) return row.unit;
+  return {};
+}
 const std::string kParamPrefix = "param.";
 const std::string kMetaPrefix = "meta.";
 const std::string kTextPrefix = "text.";
@@ -50,6 +80,7 @@ constexpr unsigned kMaxCompact = 65535;
 // without limit. A run file holds protocol and material sources as text
 // attributes (kilobytes); snapshots of millions of particles are datasets.
 constexpr std::size_t kMaxTextBytes = std::size_t(1) << 26;  // 64 MiB
+constexpr std::size_t kMaxUnitBytes = 64;
 constexpr std::size_t kMaxNames = 100000;                      // attributes or links of one object
 
 // Owns one HDF5 identifier; the closer matches its kind (file, group, ...).
@@ -161,9 +192,9 @@ std::string content_digest(const RunRecord& run, const std::vector<std::string>&
   d.count(run.text.size());
   for (const auto& [k, v] : run.text) d.text(k), d.text(v);
   d.count(run.number.size());
-  for (const auto& [k, v] : run.number) d.text(k), d.number(v);
+  for (const auto& [k, v] : run.number) d.text(k), d.number(v), d.text(run.attr_unit(k));
   d.count(order.size());
-  for (const auto& name : order) d.text(name), d.numbers(run.series.at(name));
+  for (const auto& name : order) d.text(name), d.numbers(run.series.at(name)), d.text(run.series_unit(name));
   d.count(run.snapshots.size());
   for (const Snapshot& s : run.snapshots) {
     d.count(static_cast<std::size_t>(s.dim));
@@ -258,8 +289,9 @@ class Writer {
   }
 
   // what: the object's full path, for the message.
+  // unit: its "units" attribute.
   void dataset(hid_t loc, const std::string& name, const std::string& what, const double* data,
-               std::vector<hsize_t> dims) const {
+               std::vector<hsize_t> dims, const std::string& unit) const {
     H5Id space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
     H5Id dcpl = untimed(H5P_DATASET_CREATE, "dataset '" + what + "'");
     checksummed(dcpl.get(), dims, what);
@@ -272,6 +304,7 @@ class Writer {
     for (hsize_t d : dims) n *= d;
     if (n > 0 && H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
       fail("dataset '" + what + "'");
+    string_attr(set.get(), kUnitsAttr, unit);
   }
 
   // Fletcher-32 on the data (HDF5 checks it on every read), which needs
@@ -414,10 +447,14 @@ void write_hdf5(const std::string& tmp, const std::string& path, const RunRecord
   w.string_attr(root, kDigestAttr, content_digest(run, order));
 
   {
+    H5Id units = w.group(root, kUnitsGroup, "/units");
+    for (const auto& [key, value] : run.number) w.string_attr(units.get(), key, run.attr_unit(key));
+  }
+  {
     H5Id series = w.group(root, "series", "/series");
     for (const auto& name : order) {
       const auto& col = run.series.at(name);
-      w.dataset(series.get(), name, "/series/" + name, col.data(), {col.size()});
+      w.dataset(series.get(), name, "/series/" + name, col.data(), {col.size()}, run.series_unit(name));
     }
   }
 
@@ -431,13 +468,14 @@ void write_hdf5(const std::string& tmp, const std::string& path, const RunRecord
       w.int64_attr(g.get(), "step", s.step);
       w.double_attr(g.get(), "time", s.time);
       w.double_attr(g.get(), "dim", s.dim);
-      w.dataset(g.get(), "x", where + "/x", s.x.data(), {n, d});
-      w.dataset(g.get(), "r", where + "/r", s.r.data(), {n});
-      if (!s.v.empty()) w.dataset(g.get(), "v", where + "/v", s.v.data(), {n, d});
+      w.dataset(g.get(), "x", where + "/x", s.x.data(), {n, d}, standard_unit(kSnapshotUnits, "x"));
+      w.dataset(g.get(), "r", where + "/r", s.r.data(), {n}, standard_unit(kSnapshotUnits, "r"));
+      if (!s.v.empty()) w.dataset(g.get(), "v", where + "/v", s.v.data(), {n, d}, standard_unit(kSnapshotUnits, "v"));
       if (!s.fields.empty()) {
         H5Id fields = w.group(g.get(), "fields", where + "/fields");
         for (const auto& [fname, values] : s.fields)
-          w.dataset(fields.get(), fname, where + "/fields/" + fname, values.data(), {n});
+          w.dataset(fields.get(), fname, where + "/fields/" + fname, values.data(), {n},
+                    standard_unit(kSnapshotUnits, fname));
       }
     }
   }
@@ -537,6 +575,14 @@ class Reader {
       v.text = std::move(buf);
     }
     return v;
+  }
+
+  // A unit: a short string ("Pa", "kg/m^3").
+  std::string unit(hid_t obj, const std::string& name, const std::string& what) const {
+    const Value v = attr(obj, name, what);
+    if (v.kind != Kind::kString) fail(what + " is a number, expected a unit (a string)");
+    if (v.text.size() > kMaxUnitBytes) fail(what + " is " + std::to_string(v.text.size()) + " bytes long, not a unit");
+    return v.text;
   }
 
   double number_attr(hid_t obj, const std::string& name, const std::string& where) const {
@@ -645,6 +691,19 @@ std::vector<std::string> split_order(const std::string& joined) {
   return names;
 }
 
+// /units: one string attribute per numeric root attribute (absent in files
+// written before units were stored).
+void read_units(const Reader& rd, hid_t file, RunRecord& run) {
+  if (H5Lexists(file, kUnitsGroup, H5P_DEFAULT) <= 0) return;
+  if (!is_group(file, kUnitsGroup)) rd.fail("'/units' is not a group");
+  H5Id g(H5Gopen2(file, kUnitsGroup, H5P_DEFAULT), H5Gclose);
+  if (!g.valid()) rd.fail("cannot open group '/units'");
+  for (const auto& name : rd.attr_names(g.get(), "/units")) {
+    if (!run.number.count(name)) rd.fail("'/units' gives a unit for '" + name + "', which is no numeric root attribute");
+    run.attr_units[name] = rd.unit(g.get(), name, "attribute '" + name + "' of '/units'");
+  }
+}
+
 void read_series(const Reader& rd, hid_t file, RunRecord& run, bool has_order,
                  const std::string& order_text) {
   std::vector<std::string> stored;
@@ -666,6 +725,10 @@ void read_series(const Reader& rd, hid_t file, RunRecord& run, bool has_order,
                 " (all series must be of one length)");
       if (first.empty()) first = name;
       run.series.emplace(name, std::move(values));
+      H5Id obj(H5Oopen(g.get(), name.c_str(), H5P_DEFAULT), H5Oclose);
+      if (!obj.valid()) rd.fail("cannot open '/series/" + name + "'");
+      if (H5Aexists(obj.get(), kUnitsAttr) > 0)
+        run.series_units[name] = rd.unit(obj.get(), kUnitsAttr, "attribute 'units' of '/series/" + name + "'");
     }
   }
   std::set<std::string> listed;
@@ -777,16 +840,28 @@ const std::string& RunRecord::text_attr(const std::string& key) const {
   return it->second;
 }
 
-void RunRecord::set_param(const std::string& key, double value) {
+void RunRecord::set_param(const std::string& key, double value, const std::string& unit) {
   const std::string name = kParamPrefix + key;
   text.erase(name);
   number[name] = value;
+  if (!unit.empty()) attr_units[name] = unit;
 }
 
-void RunRecord::set_meta(const std::string& key, double value) {
+void RunRecord::set_meta(const std::string& key, double value, const std::string& unit) {
   const std::string name = kMetaPrefix + key;
   text.erase(name);
   number[name] = value;
+  if (!unit.empty()) attr_units[name] = unit;
+}
+
+std::string RunRecord::series_unit(const std::string& name) const {
+  if (auto it = series_units.find(name); it != series_units.end()) return it->second;
+  return standard_unit(kStandardSeriesUnits, name);
+}
+
+std::string RunRecord::attr_unit(const std::string& name) const {
+  if (auto it = attr_units.find(name); it != attr_units.end()) return it->second;
+  return standard_unit(kStandardAttrUnits, name);
 }
 
 void RunRecord::set_text(const std::string& key, const std::string& value) {
@@ -947,6 +1022,7 @@ RunRecord read_run_file(const std::string& path) {
   if (status->second != "complete" && status->second != "incomplete")
     rd.fail("status '" + status->second + "', expected \"complete\" or \"incomplete\"");
 
+  read_units(rd, file.get(), run);
   read_series(rd, file.get(), run, has_order, order_text);
   read_snapshots(rd, file.get(), run);
   if (const std::string bad = value_problem(run); !bad.empty()) rd.fail(bad);

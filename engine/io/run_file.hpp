@@ -95,8 +95,9 @@ struct RunRecord {
   //   meta:  any other number a protocol or demlab stores (meta("dt"));
   //          a boolean is stored as 0 or 1
   //   text:  any other string (text_value("shape"))
-  void set_param(const std::string& key, double value);
-  void set_meta(const std::string& key, double value);
+  // unit: SI, as units() documents; "" leaves the unit undeclared (or as it was).
+  void set_param(const std::string& key, double value, const std::string& unit = "");
+  void set_meta(const std::string& key, double value, const std::string& unit = "");
   void set_text(const std::string& key, const std::string& value);
   // Throw InputError naming the run file and the key when absent.
   double param(const std::string& key) const;
@@ -109,6 +110,19 @@ struct RunRecord {
   std::map<std::string, double> params() const;
   std::map<std::string, double> metas() const;
   std::map<std::string, std::string> texts() const;
+
+  // Units, SI, spelled as in docs/run-file.md: "s", "m", "m/s", "Pa", "N",
+  // "J", "K", "kg/m^3", "N/m", "N/m^2", and "1" for a pure number; "" is a
+  // unit nobody declared. What the protocol declares (demlab.units,
+  // demlab.meta's third argument, a law's schema for its parameters), keyed
+  // by series name and by root attribute name ("param.knc", "dim"). The
+  // standard series and the attributes demlab itself writes have theirs in
+  // the module's table; series_unit/attr_unit give the declared unit, else
+  // the table's, else "".
+  std::map<std::string, std::string> series_units;
+  std::map<std::string, std::string> attr_units;
+  std::string series_unit(const std::string& name) const;
+  std::string attr_unit(const std::string& name) const;
 
   // Appends one record (one row) to the series, for protocols that sample as
   // they go. Columns keep the order in which they first appear. A name not

@@ -49,6 +49,17 @@ const char* kind_name(ParamKind kind) {
   return "?";
 }
 
+const char* si_unit(ParamKind kind, int dim) {
+  switch (kind) {
+    case ParamKind::stiffness: return dim == 2 ? "N/m^2" : "N/m";
+    case ParamKind::strength: return dim == 2 ? "N/m" : "N";
+    case ParamKind::modulus: return "Pa";
+    case ParamKind::ratio: return "1";
+    case ParamKind::length: return "m";
+  }
+  return "";
+}
+
 const char* role_name(ParamRole role) {
   switch (role) {
     case ParamRole::none: return "none";

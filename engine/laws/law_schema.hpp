@@ -106,6 +106,10 @@ struct LawSchema {
 };
 
 const char* kind_name(ParamKind kind);
+// The SI unit of a parameter's value in a dim-D run, as the run file stores
+// it (docs/run-file.md): stiffness N/m^2 (2D, per unit thickness) or N/m
+// (3D), strength N/m or N, modulus Pa, length m, ratio 1.
+const char* si_unit(ParamKind kind, int dim);
 const char* role_name(ParamRole role);
 
 // Checks parameters against the schema: unknown names (listing the known

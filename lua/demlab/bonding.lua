@@ -158,7 +158,7 @@ function B.bond(spec, opts)
       report.bond_coordination)
   end
   B.warn_overlap(spec, report)
-  demlab.meta("bonds_created", made)
+  demlab.meta("bonds_created", made, "1")
   demlab.meta("bond_coordination", report.bond_coordination)
   if o.release then B.release_walls(spec) end
   spec.gap = report.bounds

@@ -111,12 +111,12 @@ function C.compact(spec, opts)
   }
   util.say("compaction", "%s after %d + %d steps: porosity %.4f (%.4f at %s), coordination %.3f (%.3f without %d rattlers) at %s",
     reason, n1, n2, porosity, porosity_dense, util.si(p1, "Pa"), z.mean, z.mechanical, z.rattlers, util.si(p2, "Pa"))
-  demlab.meta("porosity", porosity)
-  demlab.meta("coordination", z.mean)
-  demlab.meta("coordination_mechanical", z.mechanical)
-  demlab.meta("compaction_pressure", p1)
-  demlab.meta("compaction_final_pressure", p2)
-  demlab.meta("compaction_steps", taken)
+  demlab.meta("porosity", porosity, "1")
+  demlab.meta("coordination", z.mean, "1")
+  demlab.meta("coordination_mechanical", z.mechanical, "1")
+  demlab.meta("compaction_pressure", p1, "Pa")
+  demlab.meta("compaction_final_pressure", p2, "Pa")
+  demlab.meta("compaction_steps", taken, "1")
   return report
 end
 

@@ -188,6 +188,9 @@ function C.run(P)
     demlab.meta(k, v)
   end
 
+  demlab.units{distance = "m", force_x = "N", force_y = "N", tool_temperature_mean = "K", tool_temperature_max = "K",
+    rock_temperature_max = "K", wear_total = "m", wear_max = "m", tool_removed = "1", tool_particles = "1",
+    heat_generated = "J", heat_to_walls = "J", heat_lost = "J", friction_work = "J", clamp_work = "J", e_balance = "J"}
   local t_start, e0 = sim:time(), sim:energy()
   local removed_wear, removed_seen, events = 0.0, 0, {}
   local function row()
@@ -246,13 +249,13 @@ function C.run(P)
   end
   sim:snapshot()
   local tot = sim:thermal_totals()
-  demlab.meta("heat_generated", tot.generated)
-  demlab.meta("heat_to_walls", tot.to_walls)
-  demlab.meta("heat_lost", tot.lost)
+  demlab.meta("heat_generated", tot.generated, "J")
+  demlab.meta("heat_to_walls", tot.to_walls, "J")
+  demlab.meta("heat_lost", tot.lost, "J")
   demlab.meta("thermal_updates", tot.updates)
   demlab.meta("removed", tot.removed)
   demlab.meta("wear_removals", table.concat(events, "\n"))
-  demlab.meta("mean_force_x", f_n > 0 and f_sum / f_n or 0 / 0)
+  demlab.meta("mean_force_x", f_n > 0 and f_sum / f_n or 0 / 0, "N")
   demlab.meta("steps_cutting", taken)
   util.say("cutting", "done: mean F_x %s while engaged, tool %.2f K mean / %.2f K max, wear %s total, %d discs worn off; " ..
     "heat generated %s (to walls %s, lost %s)", util.si(f_n > 0 and f_sum / f_n or 0 / 0, "N"),

@@ -43,10 +43,10 @@ function M.record(mat, micro)
   demlab.set_attr("law", mat.law)
   demlab.meta("material_file", mat.file)
   demlab.meta("material_source", mat.source)
-  demlab.meta("density", mat.density)
-  demlab.meta("reference_radius", mat.reference_radius)
-  for k, v in pairs(micro) do demlab.param(k, v) end
-  for k, v in pairs(mat.macro) do demlab.meta("target_" .. k, v) end
+  demlab.meta("density", mat.density, "kg/m^3")
+  demlab.meta("reference_radius", mat.reference_radius, "m")
+  for k, v in pairs(micro) do demlab.param(k, v) end  -- units from the law's schema
+  for k, v in pairs(mat.macro) do demlab.meta("target_" .. k, v, k == "nu" and "1" or "Pa") end
 end
 
 return M

@@ -160,6 +160,7 @@ function U.load(spec, opts)
   local max_steps = o.max_steps > 0 and o.max_steps or math.ceil(4 * strain_limit * L0 / (2 * V * dt))
   local snap_every = o.snapshots > 0 and math.max(1, math.floor(strain_limit * L0 / (2 * V * dt) / o.snapshots)) or 0
   local label = o.label ~= "" and o.label or o.mode
+  if o.record then demlab.units{force_axial = "N", overlap_max = "m"} end  -- the standard series have theirs
   -- a boundary started at V at once sends a stress step √(ρK) V through the
   -- specimen; accelerate over a few wave transits instead
   local materials = require "demlab.materials"

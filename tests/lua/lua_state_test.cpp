@@ -171,6 +171,31 @@ TEST(LuaState, ParamAndMetaPassBareKeys) {
   EXPECT_NE(error_of(L, "demlab.param('knc', 'stiff')").find("param 'knc'"), std::string::npos);
 }
 
+// Units: a parameter's from its law's schema (kind and dimension), a meta's
+// and a series' as the protocol declares them.
+TEST(LuaState, UnitsComeFromTheLawSchemaAndTheProtocol) {
+  RunContext ctx;
+  LuaState L(&ctx);
+  EXPECT_EQ(error_of(L, R"(
+    demlab.set_attr("law", "cimne_bonded")
+    demlab.set_attr("dim", 2)
+    demlab.param("knc", 3e10)
+    demlab.param("rn", 1e4)
+    demlab.param("mu", 0.5)
+    demlab.meta("dt", 2e-7, "s")
+    demlab.units{force_axial = "N"}
+  )"),
+            "");
+  EXPECT_EQ(ctx.record.attr_unit("param.knc"), "N/m^2");  // stiffness per unit thickness in 2D
+  EXPECT_EQ(ctx.record.attr_unit("param.rn"), "N/m");
+  EXPECT_EQ(ctx.record.attr_unit("param.mu"), "1");
+  EXPECT_EQ(ctx.record.attr_unit("meta.dt"), "s");
+  EXPECT_EQ(ctx.record.series_unit("force_axial"), "N");
+  EXPECT_EQ(error_of(L, "demlab.set_attr('dim', 3); demlab.param('knc', 3e10)"), "");
+  EXPECT_EQ(ctx.record.attr_unit("param.knc"), "N/m");
+  EXPECT_NE(error_of(L, "demlab.units{force_axial = 3}").find("units"), std::string::npos);
+}
+
 TEST(LuaState, ParticleFileErrorsNameFileAndLine) {
   const std::string path = temp_file("particles.txt", "# x y r\n0 0 0.001\n0.003 0 abc\n");
   LuaState L;

@@ -48,6 +48,10 @@ std::string difference(const RunRecord& a, const RunRecord& b) {
   for (auto i = a.number.begin(), j = b.number.begin(); i != a.number.end(); ++i, ++j)
     if (i->first != j->first || !same_bits(i->second, j->second)) return "numeric attribute " + i->first;
   if (a.series_order != b.series_order) return "series_order";
+  for (const auto& [name, col] : a.series)
+    if (a.series_unit(name) != b.series_unit(name)) return "unit of series " + name;
+  for (const auto& [key, value] : a.number)
+    if (a.attr_unit(key) != b.attr_unit(key)) return "unit of " + key;
   if (a.series.size() != b.series.size()) return "number of series";
   for (const auto& [name, col] : a.series)
     if (!b.series.count(name) || !same_values(col, b.series.at(name))) return "series " + name;

@@ -53,8 +53,8 @@ inline RunRecord small_uniaxial_run(int dim) {
   r.text["material"] = "granite_ldb";
   r.set_text("material_source", long_text("granite, calibrated in 2D", 40));
   r.set_text("shape", "prism");
-  r.set_meta("density", 2650);
-  r.set_meta("dt", 1.5e-7);
+  r.set_meta("density", 2650, "kg/m^3");
+  r.set_meta("dt", 1.5e-7, "s");
   r.set_meta("velocity", 0.05);
   r.set_meta("thickness", 1e-3);
   r.set_meta("target_E", 50e9);
@@ -88,6 +88,8 @@ inline RunRecord small_cutting_run() {
                {"force_y", 3.0 * i},         {"tool_temperature_mean", 293 + i}, {"tool_temperature_max", 300 + 2 * i},
                {"wear_total", 1e-9 * i * i}, {"tool_removed", i / 20},     {"heat_generated", 0.1 * i},
                {"heat_to_walls", 0.01 * i},  {"heat_lost", 0.001 * i},     {"bonds_intact", 500 - i}});
+  r.series_units = {{"distance", "m"}, {"force_x", "N"}, {"force_y", "N"}, {"tool_temperature_mean", "K"},
+                    {"tool_temperature_max", "K"}, {"wear_total", "m"}, {"heat_generated", "J"}};
   r.snapshots.push_back(small_snapshot(2, 40, 0, true));
   return r;
 }

@@ -638,3 +638,70 @@ TEST_F(RunFileTest, ValuesOutOfRangeAreRefusedNamingTheAttribute) {
 
 }  // namespace
 }  // namespace demlab
+
+namespace demlab {
+namespace {
+
+// Units as HDF5 attributes: /series/<name> "units", /units/<attribute>; the
+// standard series and demlab's own attributes from the module's table, the
+// rest as declared, "" when nobody declared one.
+TEST_F(RunFileTest, UnitsAreStoredAsAttributesAndReadBack) {
+  RunRecord rec;
+  rec.text["status"] = "complete";
+  rec.number["dim"] = 2;
+  rec.set_param("knc", 1e10, "N/m^2");
+  rec.set_meta("dt", 1e-7, "s");
+  rec.set_meta("n", 400);  // undeclared
+  rec.add_row({{"time", 0.0}, {"stress_axial", -1.0}, {"force_axial", -2.0}, {"mystery", 3.0}});
+  rec.series_units["force_axial"] = "N";
+  const std::string p = path("u.h5");
+  write_run_file(p, rec);
+
+  // In the file, as an HDF5 tool sees it.
+  hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  auto text_attr = [&](const char* obj, const char* name) {
+    hid_t o = H5Oopen(f, obj, H5P_DEFAULT);
+    hid_t a = H5Aopen(o, name, H5P_DEFAULT);
+    hid_t t = H5Aget_type(a);
+    std::string s(H5Tget_size(t), '\0');
+    H5Aread(a, t, s.data());
+    H5Tclose(t);
+    H5Aclose(a);
+    H5Oclose(o);
+    return std::string(s.c_str());
+  };
+  EXPECT_EQ(text_attr("/series/time", "units"), "s");
+  EXPECT_EQ(text_attr("/series/stress_axial", "units"), "Pa");
+  EXPECT_EQ(text_attr("/series/force_axial", "units"), "N");
+  EXPECT_EQ(text_attr("/series/mystery", "units"), "");
+  EXPECT_EQ(text_attr("/units", "param.knc"), "N/m^2");
+  EXPECT_EQ(text_attr("/units", "meta.dt"), "s");
+  EXPECT_EQ(text_attr("/units", "dim"), "1");
+  EXPECT_EQ(text_attr("/units", "meta.n"), "");
+  H5Fclose(f);
+
+  const RunRecord back = read_run_file(p);
+  EXPECT_EQ(back.series_unit("stress_axial"), "Pa");
+  EXPECT_EQ(back.series_unit("force_axial"), "N");
+  EXPECT_EQ(back.attr_unit("param.knc"), "N/m^2");
+  EXPECT_EQ(back.attr_unit("meta.n"), "");
+}
+
+// Files written before units were stored: read, with the table's units.
+TEST_F(RunFileTest, FilesWithoutUnitsAreReadWithTheTablesUnits) {
+  const std::string p = path("old.h5");
+  {
+    RawFile f(p);
+    f.text("status", "complete", true);
+    f.series("time", {0, 1});
+    f.series("stress_axial", {0, -5});
+  }
+  const RunRecord run = read_run_file(p);
+  EXPECT_TRUE(run.series_units.empty());
+  EXPECT_EQ(run.series_unit("time"), "s");
+  EXPECT_EQ(run.series_unit("stress_axial"), "Pa");
+  EXPECT_EQ(run.attr_unit("seed"), "1");
+}
+
+}  // namespace
+}  // namespace demlab
