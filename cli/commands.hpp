@@ -16,6 +16,7 @@ int cmd_sweep(int argc, char** argv);
 int cmd_calibrate(int argc, char** argv);
 int cmd_regress(int argc, char** argv);
 int cmd_laws(int argc, char** argv);
+int cmd_export(int argc, char** argv);
 // calibrate and demo: one command with two faces.
 struct CalibrateCommand {
   const char* name;              // for messages and --help

@@ -31,6 +31,7 @@ const Command kCommands[] = {
     {"regress", &demlab::cli::cmd_regress, "run a regression suite against its baselines (tests_lab/nightly), or update them"},
     {"bench", &demlab::cli::cmd_bench, "engine throughput benchmarks, one JSON line per case"},
     {"laws", &demlab::cli::cmd_laws, "the contact laws and their parameters (units, bounds, radius scaling, groups)"},
+    {"export", &demlab::cli::cmd_export, "a run file's series and attributes as CSV (series.csv, meta.csv)"},
 };
 
 // Text broken at spaces into lines of at most `width` characters, the
