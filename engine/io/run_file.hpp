@@ -1,9 +1,12 @@
 #pragma once
 // The HDF5 run file: the one artefact a protocol run leaves, read by the
-// report, calibration and regression stages. Layout (all SI units):
+// report, calibration and regression stages. docs/run-file.md is this
+// layout for readers. Layout (all SI units):
 //
 //   /                       attributes (see below)
-//   /series/<name>          1-D float64 datasets, all of one length (one row per record)
+//   /series/<name>          1-D float64 datasets, all of one length (one row per record),
+//                           each with a string attribute "units"
+//   /units                  one string attribute per numeric root attribute: its unit
 //   /snapshots/<k>/         optional particle snapshots: x (N×D), r (N), v (N×D),
 //                           attributes step, time
 //
