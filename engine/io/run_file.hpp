@@ -1,9 +1,12 @@
 #pragma once
 // The HDF5 run file: the one artefact a protocol run leaves, read by the
-// report, calibration and regression stages. Layout (all SI units):
+// report, calibration and regression stages. docs/run-file.md is this
+// layout for readers. Layout (all SI units):
 //
 //   /                       attributes (see below)
-//   /series/<name>          1-D float64 datasets, all of one length (one row per record)
+//   /series/<name>          1-D float64 datasets, all of one length (one row per record),
+//                           each with a string attribute "units"
+//   /units                  one string attribute per numeric root attribute: its unit
 //   /snapshots/<k>/         optional particle snapshots: x (N×D), r (N), v (N×D),
 //                           attributes step, time
 //
@@ -29,6 +32,14 @@
 //
 // Writing goes to "<path>.tmp" and is renamed onto <path> only when the file
 // is complete and closed, so a crash never leaves a file that looks finished.
+//
+// Integrity (docs/run-file.md "Integrity"): the 1.10 file format (checksummed
+// superblock and object headers), links and attributes kept in the object
+// headers, Fletcher-32 on every non-empty dataset (chunked), and a root
+// attribute content_digest ("fnv1a64:<16 hex digits>") over the record's
+// content. read_run_file checks all of them (the digest when present: files
+// written before it are read without), and every size, count and value range
+// before use; any failure is an InputError "damaged run file 'PATH': what".
 //
 // Storage details (what read_run_file accepts; other writers such as h5py may
 // produce the same):
@@ -75,10 +86,46 @@ struct RunRecord {
   // Throws InputError naming the run file and the series when absent.
   const std::vector<double>& column(const std::string& name) const;
   bool has_series(const std::string& name) const { return series.count(name) != 0; }
-  // Root attributes by key; throw InputError naming the run file and the key
-  // when absent (e.g. number_attr("param.knc"), text_attr("law")).
+  // Root attributes by their full name; throw InputError naming the run file
+  // and the name when absent (e.g. number_attr("dim"), text_attr("law")).
   double number_attr(const std::string& key) const;
   const std::string& text_attr(const std::string& key) const;
+
+  // The three families of root attributes. Their spelling in the file
+  // ("param.<key>", "meta.<key>", "text.<key>") belongs to this module alone:
+  // every other part of demlab passes the bare key.
+  //   param: a micro parameter of the contact law (param("knc"))
+  //   meta:  any other number a protocol or demlab stores (meta("dt"));
+  //          a boolean is stored as 0 or 1
+  //   text:  any other string (text_value("shape"))
+  // unit: SI, as units() documents; "" leaves the unit undeclared (or as it was).
+  void set_param(const std::string& key, double value, const std::string& unit = "");
+  void set_meta(const std::string& key, double value, const std::string& unit = "");
+  void set_text(const std::string& key, const std::string& value);
+  // Throw InputError naming the run file and the key when absent.
+  double param(const std::string& key) const;
+  double meta(const std::string& key) const;
+  const std::string& text_value(const std::string& key) const;
+  // NaN / nullptr when absent.
+  double meta_or_nan(const std::string& key) const;
+  const std::string* find_text(const std::string& key) const;
+  // Each family with its keys bare.
+  std::map<std::string, double> params() const;
+  std::map<std::string, double> metas() const;
+  std::map<std::string, std::string> texts() const;
+
+  // Units, SI, spelled as in docs/run-file.md: "s", "m", "m/s", "Pa", "N",
+  // "J", "K", "kg/m^3", "N/m", "N/m^2", and "1" for a pure number; "" is a
+  // unit nobody declared. What the protocol declares (demlab.units,
+  // demlab.meta's third argument, a law's schema for its parameters), keyed
+  // by series name and by root attribute name ("param.knc", "dim"). The
+  // standard series and the attributes demlab itself writes have theirs in
+  // the module's table; series_unit/attr_unit give the declared unit, else
+  // the table's, else "".
+  std::map<std::string, std::string> series_units;
+  std::map<std::string, std::string> attr_units;
+  std::string series_unit(const std::string& name) const;
+  std::string attr_unit(const std::string& name) const;
 
   // Appends one record (one row) to the series, for protocols that sample as
   // they go. Columns keep the order in which they first appear. A name not

@@ -510,3 +510,198 @@ TEST(MakeSnapshot, CopiesTheParticleStore) {
 
 }  // namespace
 }  // namespace demlab
+
+namespace demlab {
+namespace {
+
+// The param/meta/text families are named by the run-file module alone: a
+// caller passes the bare key, the file holds "param.<key>" etc. (docs/run-file.md).
+TEST_F(RunFileTest, AttributeFamiliesAreNamedByTheModule) {
+  RunRecord rec;
+  rec.text["status"] = "complete";
+  rec.set_param("knc", 2e10);
+  rec.set_meta("dt", 1e-7);
+  rec.set_meta("gap_check_ok", true);
+  rec.set_text("shape", "prism");
+  rec.number["dim"] = 2;
+  EXPECT_EQ(rec.number.at("param.knc"), 2e10);
+  EXPECT_EQ(rec.number.at("meta.dt"), 1e-7);
+  EXPECT_EQ(rec.text.at("text.shape"), "prism");
+  write_run_file(path("a.h5"), rec);
+
+  const RunRecord back = read_run_file(path("a.h5"));
+  EXPECT_EQ(back.param("knc"), 2e10);
+  EXPECT_EQ(back.meta("dt"), 1e-7);
+  EXPECT_EQ(back.meta("gap_check_ok"), 1.0);
+  EXPECT_EQ(back.text_value("shape"), "prism");
+  EXPECT_TRUE(std::isnan(back.meta_or_nan("absent")));
+  EXPECT_EQ(back.find_text("absent"), nullptr);
+  EXPECT_EQ(back.params(), (std::map<std::string, double>{{"knc", 2e10}}));
+  EXPECT_EQ(back.metas(), (std::map<std::string, double>{{"dt", 1e-7}, {"gap_check_ok", 1.0}}));
+  EXPECT_EQ(back.texts(), (std::map<std::string, std::string>{{"shape", "prism"}}));
+  // "dim" is a plain root attribute, in no family.
+  EXPECT_EQ(back.number_attr("dim"), 2.0);
+  const std::string msg = input_error_message([&] { back.param("kt"); });
+  EXPECT_NE(msg.find("a.h5"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'kt'"), std::string::npos) << msg;
+
+  // A key of one family that becomes the other kind replaces it.
+  rec.set_meta("shape", 3);
+  rec.set_text("dt", "fast");
+  EXPECT_EQ(rec.number.count("meta.dt"), 1u);  // meta.dt and text.dt are different names
+  EXPECT_EQ(rec.text.at("text.dt"), "fast");
+}
+
+}  // namespace
+}  // namespace demlab
+
+namespace demlab {
+namespace {
+
+// Every dataset demlab writes carries Fletcher-32 (chunked storage), the file
+// is in the 1.10 format (checksummed metadata), and links and attributes
+// stay in their (checksummed) object headers.
+TEST_F(RunFileTest, DatasetsAreChecksummedAndHeadersCompact) {
+  const std::string p = path("run.h5");
+  write_run_file(p, full_record());
+  hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  for (const char* name : {"/series/time", "/series/stress_axial", "/snapshots/0/x", "/snapshots/0/r"}) {
+    hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+    ASSERT_GE(d, 0) << name;
+    hid_t dcpl = H5Dget_create_plist(d);
+    EXPECT_EQ(H5Pget_layout(dcpl), H5D_CHUNKED) << name;
+    ASSERT_EQ(H5Pget_nfilters(dcpl), 1) << name;
+    unsigned flags = 0, config = 0;
+    size_t nelmts = 0;
+    EXPECT_EQ(H5Pget_filter2(dcpl, 0, &flags, &nelmts, nullptr, 0, nullptr, &config), H5Z_FILTER_FLETCHER32) << name;
+    H5Pclose(dcpl);
+    H5Dclose(d);
+  }
+  hid_t fapl = H5Fget_access_plist(f);
+  H5F_libver_t lo{}, hi{};
+  H5Pget_libver_bounds(fapl, &lo, &hi);
+  EXPECT_EQ(lo, H5F_LIBVER_V110);
+  H5Pclose(fapl);
+  H5G_info_t info{};
+  H5Gget_info_by_name(f, "series", &info, H5P_DEFAULT);
+  EXPECT_EQ(info.storage_type, H5G_STORAGE_TYPE_COMPACT);
+  H5Fclose(f);
+}
+
+// A value changed behind the checksums' back (here by HDF5 itself, which
+// recomputes them) is caught by the content digest.
+TEST_F(RunFileTest, ContentChangedUnderValidChecksumsIsRefused) {
+  const std::string p = path("run.h5");
+  write_run_file(p, full_record());
+  {
+    hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    hid_t d = H5Dopen2(f, "/series/stress_axial", H5P_DEFAULT);
+    std::vector<double> v(static_cast<size_t>(H5Sget_simple_extent_npoints(H5Dget_space(d))));
+    H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    v[1] *= 1e251;  // the ν' = 1.2e251 of issue 20
+    H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Dclose(d);
+    H5Fclose(f);
+  }
+  const std::string msg = input_error_message([&] { read_run_file(p); });
+  EXPECT_EQ(msg.rfind("damaged run file '" + p + "': ", 0), 0u) << msg;
+  EXPECT_NE(msg.find("content_digest"), std::string::npos) << msg;
+}
+
+// Values the reader checks before anyone uses them, in files of any writer.
+TEST_F(RunFileTest, ValuesOutOfRangeAreRefusedNamingTheAttribute) {
+  auto refused = [&](const std::string& name, const char* key, double value) {
+    const std::string p = path(name);
+    {
+      RawFile f(p);
+      f.text("status", "complete", true);
+      hid_t space = H5Screate(H5S_SCALAR);
+      hid_t a = H5Acreate2(f.id, key, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+      H5Awrite(a, H5T_NATIVE_DOUBLE, &value);
+      H5Aclose(a);
+      H5Sclose(space);
+    }
+    return input_error_message([&] { read_run_file(p); });
+  };
+  EXPECT_NE(refused("dim.h5", "dim", 7).find("'dim' is 7"), std::string::npos);
+  EXPECT_NE(refused("seed.h5", "seed", -1).find("'seed'"), std::string::npos);
+  EXPECT_NE(refused("knc.h5", "param.knc", NAN).find("micro parameter 'knc'"), std::string::npos);
+  EXPECT_THROW(write_run_file(path("w.h5"), [] {
+                 RunRecord r;
+                 r.text["status"] = "complete";
+                 r.number["dim"] = 4;
+                 return r;
+               }()),
+               InputError);
+}
+
+}  // namespace
+}  // namespace demlab
+
+namespace demlab {
+namespace {
+
+// Units as HDF5 attributes: /series/<name> "units", /units/<attribute>; the
+// standard series and demlab's own attributes from the module's table, the
+// rest as declared, "" when nobody declared one.
+TEST_F(RunFileTest, UnitsAreStoredAsAttributesAndReadBack) {
+  RunRecord rec;
+  rec.text["status"] = "complete";
+  rec.number["dim"] = 2;
+  rec.set_param("knc", 1e10, "N/m^2");
+  rec.set_meta("dt", 1e-7, "s");
+  rec.set_meta("n", 400);  // undeclared
+  rec.add_row({{"time", 0.0}, {"stress_axial", -1.0}, {"force_axial", -2.0}, {"mystery", 3.0}});
+  rec.series_units["force_axial"] = "N";
+  const std::string p = path("u.h5");
+  write_run_file(p, rec);
+
+  // In the file, as an HDF5 tool sees it.
+  hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  auto text_attr = [&](const char* obj, const char* name) {
+    hid_t o = H5Oopen(f, obj, H5P_DEFAULT);
+    hid_t a = H5Aopen(o, name, H5P_DEFAULT);
+    hid_t t = H5Aget_type(a);
+    std::string s(H5Tget_size(t), '\0');
+    H5Aread(a, t, s.data());
+    H5Tclose(t);
+    H5Aclose(a);
+    H5Oclose(o);
+    return std::string(s.c_str());
+  };
+  EXPECT_EQ(text_attr("/series/time", "units"), "s");
+  EXPECT_EQ(text_attr("/series/stress_axial", "units"), "Pa");
+  EXPECT_EQ(text_attr("/series/force_axial", "units"), "N");
+  EXPECT_EQ(text_attr("/series/mystery", "units"), "");
+  EXPECT_EQ(text_attr("/units", "param.knc"), "N/m^2");
+  EXPECT_EQ(text_attr("/units", "meta.dt"), "s");
+  EXPECT_EQ(text_attr("/units", "dim"), "1");
+  EXPECT_EQ(text_attr("/units", "meta.n"), "");
+  H5Fclose(f);
+
+  const RunRecord back = read_run_file(p);
+  EXPECT_EQ(back.series_unit("stress_axial"), "Pa");
+  EXPECT_EQ(back.series_unit("force_axial"), "N");
+  EXPECT_EQ(back.attr_unit("param.knc"), "N/m^2");
+  EXPECT_EQ(back.attr_unit("meta.n"), "");
+}
+
+// Files written before units were stored: read, with the table's units.
+TEST_F(RunFileTest, FilesWithoutUnitsAreReadWithTheTablesUnits) {
+  const std::string p = path("old.h5");
+  {
+    RawFile f(p);
+    f.text("status", "complete", true);
+    f.series("time", {0, 1});
+    f.series("stress_axial", {0, -5});
+  }
+  const RunRecord run = read_run_file(p);
+  EXPECT_TRUE(run.series_units.empty());
+  EXPECT_EQ(run.series_unit("time"), "s");
+  EXPECT_EQ(run.series_unit("stress_axial"), "Pa");
+  EXPECT_EQ(run.attr_unit("seed"), "1");
+}
+
+}  // namespace
+}  // namespace demlab
