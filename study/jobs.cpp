@@ -55,7 +55,17 @@ long lock_holder(const std::string& path) {
   return in >> pid ? pid : 0;
 }
 
-bool alive(long pid) { return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM); }
+// A process that exists and is not a zombie: a run killed with its sweep stays
+// a zombie until its new parent reaps it, which in a container may be never.
+bool alive(long pid) {
+  if (pid <= 0 || (::kill(static_cast<pid_t>(pid), 0) != 0 && errno != EPERM)) return false;
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  if (!std::getline(stat, line)) return true;  // no /proc: trust kill()
+  const std::size_t close = line.rfind(')');  // the state follows "pid (comm)"
+  const char state = close != std::string::npos && close + 2 < line.size() ? line[close + 2] : 'R';
+  return state != 'Z' && state != 'X';
+}
 
 // Takes the lock for this process (its pid written), unless a live process holds it: then its pid.
 long take_lock(const std::string& path) {
