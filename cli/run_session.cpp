@@ -279,7 +279,7 @@ void RunSession::stamp_record() {
   rec.text["error"] = "";
   rec.text["test"] = "";
   rec.number["seed"] = static_cast<double>(r_.seed);
-  for (const auto& [k, v] : ctx_.sets) rec.text["set." + k] = v;
+  for (const auto& [k, v] : ctx_.sets) rec.set_setting(k, v);
 }
 
 // A failure names the last checkpoint written, the state to go back to

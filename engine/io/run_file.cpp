@@ -67,6 +67,7 @@ std::string standard_unit(const UnitRow (&table)[N], const std::string& name) {
 const std::string kParamPrefix = "param.";
 const std::string kMetaPrefix = "meta.";
 const std::string kTextPrefix = "text.";
+const std::string kSetPrefix = "set.";
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // The digest of the record's content (see content_digest), a root attribute.
 constexpr const char* kDigestAttr = "content_digest";
@@ -864,6 +865,11 @@ std::string RunRecord::attr_unit(const std::string& name) const {
   return standard_unit(kStandardAttrUnits, name);
 }
 
+void RunRecord::set_setting(const std::string& name, const std::string& value) {
+  number.erase(kSetPrefix + name);
+  text[kSetPrefix + name] = value;
+}
+
 void RunRecord::set_text(const std::string& key, const std::string& value) {
   const std::string name = kTextPrefix + key;
   number.erase(name);
@@ -914,6 +920,7 @@ Map family(const Map& all, const std::string& prefix) {
 }  // namespace
 
 std::map<std::string, double> RunRecord::params() const { return family(number, kParamPrefix); }
+std::map<std::string, std::string> RunRecord::settings() const { return family(text, kSetPrefix); }
 std::map<std::string, double> RunRecord::metas() const { return family(number, kMetaPrefix); }
 std::map<std::string, std::string> RunRecord::texts() const { return family(text, kTextPrefix); }
 

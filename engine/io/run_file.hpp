@@ -109,6 +109,9 @@ struct RunRecord {
   // NaN / nullptr when absent.
   double meta_or_nan(const std::string& key) const;
   const std::string* find_text(const std::string& key) const;
+  // The --set values the run was given ("set.<name>", as typed).
+  void set_setting(const std::string& name, const std::string& value);
+  std::map<std::string, std::string> settings() const;
   // Each family with its keys bare.
   std::map<std::string, double> params() const;
   std::map<std::string, double> metas() const;

@@ -193,9 +193,24 @@ function C.run(P)
     heat_generated = "J", heat_to_walls = "J", heat_lost = "J", friction_work = "J", clamp_work = "J", e_balance = "J"}
   local t_start, e0 = sim:time(), sim:energy()
   local removed_wear, removed_seen, events = 0.0, 0, {}
+  -- The tool's boundary force, the clock and the energy and bond tallies as
+  -- engine probes, read in one call per row; the heat and wear quantities,
+  -- which no probe kind covers, are read as before.
+  local probes = {}
+  for _, q in ipairs{{"force_x", {kind = "force", group = g_tool, axis = 1}},
+                     {"force_y", {kind = "force", group = g_tool, axis = 2}},
+                     {"time", {kind = "stat", name = "time"}}, {"bonds_intact", {kind = "stat", name = "bonds_intact"}},
+                     {"broken_tension", {kind = "stat", name = "broken_tension"}},
+                     {"broken_shear", {kind = "stat", name = "broken_shear"}},
+                     {"friction", {kind = "energy", name = "friction"}},
+                     {"clamp_work", {kind = "energy", name = "clamp_work"}},
+                     {"kinetic", {kind = "energy", name = "kinetic"}}, {"elastic", {kind = "energy", name = "elastic"}},
+                     {"balance", {kind = "energy", name = "balance"}}} do
+    probes[q[1]] = sim:add_probe(q[2])  -- in this order, so a restart makes the same ids
+  end
   local function row()
     local now = sim:group(g_tool).members
-    local f = sim:group_force(g_tool)
+    local p = sim:read_probes(probes)
     local tot = sim:thermal_totals()
     local rem = sim:wear_removals()
     for k = removed_seen + 1, #rem do
@@ -208,19 +223,17 @@ function C.run(P)
     local th = #now > 0 and sim:thermal_summary(now) or {mean_temperature = 0 / 0, max_temperature = 0 / 0,
       total_wear = 0, max_wear = 0}
     local rk = sim:thermal_summary(rock)
-    local st = sim:stats()
-    local e = sim:energy()
     local r = {
-      distance = P.velocity * sim:time() - P.velocity * t_start, time = sim:time() - t_start,
-      force_x = f[1], force_y = f[2],
+      distance = P.velocity * p.time - P.velocity * t_start, time = p.time - t_start,
+      force_x = p.force_x, force_y = p.force_y,
       tool_temperature_mean = th.mean_temperature, tool_temperature_max = th.max_temperature,
       rock_temperature_max = rk.max_temperature,
       wear_total = th.total_wear + removed_wear, wear_max = th.max_wear,
       tool_removed = tot.removed, tool_particles = #now,
       heat_generated = tot.generated, heat_to_walls = tot.to_walls, heat_lost = tot.lost,
-      friction_work = e.friction - e0.friction, clamp_work = e.clamp_work - e0.clamp_work,
-      e_kinetic = e.kinetic, e_elastic = e.elastic, e_balance = e.balance,
-      bonds_intact = st.bonds_intact, broken_tension = st.broken_tension, broken_shear = st.broken_shear,
+      friction_work = p.friction - e0.friction, clamp_work = p.clamp_work - e0.clamp_work,
+      e_kinetic = p.kinetic, e_elastic = p.elastic, e_balance = p.balance,
+      bonds_intact = p.bonds_intact, broken_tension = p.broken_tension, broken_shear = p.broken_shear,
     }
     demlab.record(r)
     return r
@@ -248,6 +261,10 @@ function C.run(P)
     end
   end
   sim:snapshot()
+  for _, name in ipairs{"force_x", "force_y", "time", "bonds_intact", "broken_tension", "broken_shear", "friction",
+                        "clamp_work", "kinetic", "elastic", "balance"} do
+    sim:remove_probe(probes[name])
+  end
   local tot = sim:thermal_totals()
   demlab.meta("heat_generated", tot.generated, "J")
   demlab.meta("heat_to_walls", tot.to_walls, "J")
