@@ -13,17 +13,22 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// The schema of a run's law; nullptr when the law is not registered here
+// (a plugin's run read without the plugin).
+const LawSchema* schema_of(const std::string& law) {
+  for (const LawInfo& row : law_registry().rows())
+    if (law == row.name()) return row.schema;
+  return nullptr;
+}
+
 // The run's micro parameter of a role in its law's schema; NaN when the law
 // is not registered here or has no parameter of that role.
 double param(const RunProperties& r, ParamRole role) {
-  for (const LawInfo& row : law_registry().rows()) {
-    if (r.law != row.name()) continue;
-    const ParamSpec* spec = row.schema->with_role(role);
-    if (!spec) return kNaN;
-    auto it = r.params.find(spec->name);
-    return it == r.params.end() ? kNaN : it->second;
-  }
-  return kNaN;
+  const LawSchema* schema = schema_of(r.law);
+  const ParamSpec* spec = schema ? schema->with_role(role) : nullptr;
+  if (!spec) return kNaN;
+  auto it = r.params.find(spec->name);
+  return it == r.params.end() ? kNaN : it->second;
 }
 
 // One data point of an analytic relation: a compression run, or a
@@ -220,10 +225,9 @@ std::vector<VariedGroup> varied_groups(const std::vector<Ctx>& pairs) {
                                   {"K_nc R/R_n", false, [](const Ctx& k) { return k.gc.kn_r_rn; }},
                                   {"K_nc/K_nt", false, [](const Ctx& k) { return k.gc.knc_knt; }}};
   if (pairs.empty()) return {};
-  for (const LawInfo& row : law_registry().rows())
-    if (row.name() == pairs.front().c->law)
-      for (const ParamSpec& p : row.schema->params)
-        if (p.is_extension()) all.push_back({p.name, true, nullptr});
+  if (const LawSchema* schema = schema_of(pairs.front().c->law))
+    for (const ParamSpec& p : schema->params)
+      if (p.is_extension()) all.push_back({p.name, true, nullptr});
   std::vector<VariedGroup> out;
   for (const VariedGroup& g : all) {
     double lo = INFINITY, hi = -INFINITY;
