@@ -11,6 +11,7 @@ local bonding = require "demlab.bonding"
 local quasistatic = require "demlab.quasistatic"
 local uniaxial = require "demlab.uniaxial"
 local materials = require "demlab.materials"
+local brazilian = require "demlab.brazilian"
 
 local lab = {}
 
@@ -77,8 +78,10 @@ function lab.check(P)
   need(math.type(P.n) == "integer" or (type(P.n) == "number" and P.n == math.floor(P.n)), "n", "a whole number of particles")
   need(P.n >= 2, "n", ">= 2 particles")
   need(P.dim == 2 or P.dim == 3, "dim", "2 or 3")
-  need(P.test == "compression" or P.test == "tension", "test", "'compression' or 'tension'")
-  need(P.shape == "prism" or P.shape == "cylinder", "shape", "'prism' or 'cylinder'")
+  need(P.test == "compression" or P.test == "tension" or P.test == "brazilian", "test",
+    "'compression', 'tension' or 'brazilian'")
+  need(P.shape == "prism" or P.shape == "cylinder" or (P.shape == "disc" and P.dim == 2), "shape",
+    "'prism' or 'cylinder' (3D), 'prism' or 'disc' (2D)")
   need(P.r_mean > 0, "r_mean", "a mean radius > 0 [m]")
   need(P.r_ratio >= 1, "r_ratio", "r_max / r_min >= 1")
   need(P.aspect > 0, "aspect", "height / width > 0")
@@ -94,12 +97,13 @@ function lab.check(P)
   P.n = math.tointeger(P.n)
 end
 
-function lab.uniaxial(P)
+-- The material, the prepared specimen and its description in the run file.
+local function begin(P, what)
   lab.check(P)
   local mat = demlab.material(P.material ~= "" and P.material or nil)
   demlab.set_attr("test", P.test)
   demlab.set_attr("dim", P.dim)
-  util.say("lab", "uniaxial %s, %dD, material %s (%s)", P.test, P.dim, mat.name, mat.file)
+  util.say("lab", "%s, %dD, material %s (%s)", what, P.dim, mat.name, mat.file)
   local spec, prep = lab.prepare(P, mat)
   materials.record(mat, spec.micro)
   demlab.meta("mean_radius", spec.r_mean, "m")
@@ -107,6 +111,11 @@ function lab.uniaxial(P)
   demlab.meta("particles", spec.n, "1")
   demlab.meta("shape", spec.shape or "prism")
   demlab.meta("dt", spec.sim:time_step(), "s")
+  return mat, spec, prep
+end
+
+function lab.uniaxial(P)
+  local mat, spec, prep = begin(P, "uniaxial " .. P.test)
   local lo, hi = spec.sim:bounds()
   local a = spec.axis
   local area = specimen.cross_section(spec)
@@ -125,6 +134,23 @@ function lab.uniaxial(P)
     out.half_check = quasistatic.compare_half(res, res2, P.qs_tolerance)
   end
   return out
+end
+
+-- The Brazilian test (demlab.brazilian): the same preparation, then a disc
+-- (2D, shape 'disc') or a short cylinder (3D, shape 'cylinder', aspect =
+-- thickness / diameter) loaded across a diameter between flat platens.
+function lab.brazilian(P)
+  local mat, spec, prep = begin(P, "Brazilian test")
+  local g = brazilian.geometry(spec)
+  -- the splitting is a tensile failure: eq. 68 (σt, K_nt) sets the velocity
+  local qs = quasistatic.velocity(spec, {mode = "tension", kappa = P.kappa, length = g.D, area = g.D * g.t,
+    strain_expected = P.strain_limit > 0 and P.strain_limit or 0})
+  demlab.meta("velocity", qs.V, "m/s")
+  local res = brazilian.load(spec, {velocity = qs.V, stop_fraction = P.stop_fraction, strain_limit = P.strain_limit,
+    rows = P.rows, damping = P.damping, snapshots = P.snapshots})
+  brazilian.record_summary(res)
+  local cert = quasistatic.certify(res, {unbalanced = P.qs_unbalanced})
+  return {spec = spec, prep = prep, qs = qs, result = res, certificate = cert}
 end
 
 return lab

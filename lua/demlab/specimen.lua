@@ -107,10 +107,11 @@ function S.generate(opts)
     n = #radii, seed = o.seed, thickness = o.thickness, solid = solid, soft_compaction = o.soft_compaction,
     knc_compaction = roles.normal_stiffness and soft[roles.normal_stiffness], shape = o.shape,
   }
-  if o.shape ~= "prism" and o.shape ~= "cylinder" then
-    error("specimen.generate: shape = '" .. tostring(o.shape) .. "', expected 'prism' or 'cylinder'", 2)
+  if o.shape ~= "prism" and o.shape ~= "cylinder" and o.shape ~= "disc" then
+    error("specimen.generate: shape = '" .. tostring(o.shape) .. "', expected 'prism', 'cylinder' or 'disc'", 2)
   end
   if o.shape == "cylinder" and dim ~= 3 then error("specimen.generate: shape 'cylinder' is 3D only", 2) end
+  if o.shape == "disc" and dim ~= 2 then error("specimen.generate: shape 'disc' is 2D only", 2) end
   util.say("specimen", "%dD, %d particles, radii %s .. %s (mean %s), loose box %s x %s%s",
     dim, #radii, util.si(r_min, "m"), util.si(r_max, "m"), util.si(r_mean, "m"), util.si(w, "m"),
     dim == 3 and (util.si(w, "m") .. " x ") or "", util.si(h, "m"))
@@ -140,12 +141,14 @@ end
 
 -- A cylinder specimen is cored from the compacted prism, as a lab core is
 -- drilled from a block: the particles whose centres lie outside the
--- cylinder inscribed in the packing's lateral extent (axis along the loading
--- axis, through the centre of the packing) are removed, the rest keep the
--- compacted state (lab.prepare cores after bonding). Sets spec.core = {center = {x, y}, radius = R} and
--- returns {removed, kept, radius}. No-op for a prism.
+-- cylinder inscribed in the packing's lateral extent (axis along z,
+-- through the centre of the packing) are removed, the rest keep the
+-- compacted state (lab.prepare cores after bonding). A 2D disc is cut the
+-- same way from the rectangle: the circle inscribed in its x-y extent. Sets
+-- spec.core = {center = {x, y}, radius = R} and returns {removed, kept,
+-- radius}. No-op for a prism.
 function S.core(spec)
-  if spec.shape ~= "cylinder" then return nil end
+  if spec.shape ~= "cylinder" and spec.shape ~= "disc" then return nil end
   local sim = spec.sim
   local lo, hi = sim:bounds()
   local cx, cy = 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])
@@ -155,8 +158,9 @@ function S.core(spec)
   sim:remove_particles(outside)
   spec.core = {center = {cx, cy}, radius = R}
   spec.n = sim:count()
-  util.say("specimen", "cylinder cored from the prism: diameter %s, %d of %d particles kept",
-    util.si(2 * R, "m"), spec.n, n0)
+  util.say("specimen", "%s: diameter %s, %d of %d particles kept",
+    spec.shape == "disc" and "disc cut from the rectangle" or "cylinder cored from the prism", util.si(2 * R, "m"),
+    spec.n, n0)
   demlab.meta("core_radius", R)
   return {removed = #outside, kept = spec.n, radius = R}
 end
