@@ -207,11 +207,13 @@ RunGroups groups_of(const RunProperties& r) {
 
 namespace {
 
-// The pairs' groups that vary, and the extension parameters among them.
+// The pairs' groups that vary, and the optional law parameters among them
+// (the strength extensions, the interaction range, damping: parameters with
+// a default, outside the groups, read by name).
 struct VariedGroup {
   std::string name;
   bool extension;
-  double (*of)(const Ctx&);  // nullptr for an extension parameter (read by name)
+  double (*of)(const Ctx&);  // nullptr for an optional parameter (read by name)
 };
 
 double extension_value(const Ctx& k, const std::string& name) {
@@ -227,7 +229,7 @@ std::vector<VariedGroup> varied_groups(const std::vector<Ctx>& pairs) {
   if (pairs.empty()) return {};
   if (const LawSchema* schema = schema_of(pairs.front().c->law))
     for (const ParamSpec& p : schema->params)
-      if (p.is_extension()) all.push_back({p.name, true, nullptr});
+      if (!p.required()) all.push_back({p.name, true, nullptr});
   std::vector<VariedGroup> out;
   for (const VariedGroup& g : all) {
     double lo = INFINITY, hi = -INFINITY;
@@ -256,7 +258,7 @@ const Output kOutputs[] = {
 };
 
 // The influence table over every varied group, and one scatter figure of
-// each output against each varied extension parameter.
+// each output against each varied optional law parameter.
 void add_influence(RelationStudy& s, const std::vector<Ctx>& pairs) {
   if (pairs.size() < 3) return;
   for (const VariedGroup& g : varied_groups(pairs)) {
@@ -275,7 +277,7 @@ void add_influence(RelationStudy& s, const std::vector<Ctx>& pairs) {
       rel.test = o.test;
       rel.x_label = g.name + " [-]";
       rel.y_label = o.label;
-      rel.title = cat(o.name, " against the extension parameter ", g.name, " (compression/tension pairs)");
+      rel.title = cat(o.name, " against the law parameter ", g.name, " (compression/tension pairs)");
       rel.logx = true;
       rel.skipped = "scatter over a sweep that varies other groups too: no model fitted; Spearman ρ in the influence table";
       s.relations.push_back(std::move(rel));

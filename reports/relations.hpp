@@ -73,10 +73,11 @@ struct Relation {
 // micro group that varies over the set, by Spearman's rank correlation ρ. A
 // sweep that varies several groups at once (a Latin hypercube) reads here
 // which group drives σc/σt, E/K_nc, ν and σt R/R_n. The groups are the
-// law's ratio groups and its strength-extension parameters (the schema's
-// extension_on ones, e.g. kr, mr), each drawn against the four outputs.
+// law's ratio groups and its optional parameters that vary over the set
+// (those with a default: the strength extensions kr, mr, the interaction
+// range, ...), each of the latter drawn against the four outputs.
 struct GroupInfluence {
-  std::string group;   // "K_T/K_nc", "R_T/R_n", "K_nc R/R_n", "K_nc/K_nt", or an extension parameter's name
+  std::string group;   // "K_T/K_nc", "R_T/R_n", "K_nc R/R_n", "K_nc/K_nt", or an optional parameter's name
   std::string output;  // "σc/σt", "E/K_nc", "ν", "σt R/R_n"
   double rho = 0.0;
   std::size_t n = 0;

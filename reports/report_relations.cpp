@@ -78,7 +78,8 @@ ReportResult write_relations_report(const ReportRequest& req) {
     md += cat("## Which group drives which output\n\nSpearman's rank correlation ρ over the ", study.pairs,
               " compression/tension pairs of each output (columns) with each micro group that varies over the set (rows): "
               "±1 a monotone rise or fall, near 0 no trend. With several groups varied at once (a Latin hypercube) the "
-              "largest |ρ| in a column names the group that drives that output; strength-extension parameters are "
+              "largest |ρ| in a column names the group that drives that output; the law's optional parameters (its "
+              "strength extensions, the interaction range) are "
               "also drawn against every output below.\n\n");
     md += md_influence_table(study.influence) + "\n";
   }

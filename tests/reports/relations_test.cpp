@@ -158,6 +158,31 @@ TEST(Relations, InfluenceNamesTheGroupThatDrivesEachOutput) {
   EXPECT_NEAR(r.y.back(), 6e7 / 1e6, 1e-9);
 }
 
+// The interaction range is no strength extension the calibrator switches
+// on, but an optional law parameter a sweep varies like one: σc/σt rising
+// with it gets ρ = +1 and its own scatter; the unvaried kr is no row.
+TEST(Relations, InfluenceCoversEveryVariedOptionalParameter) {
+  const double range[] = {1.0, 1.1, 1.2, 1.3, 1.4};
+  std::vector<RunProperties> runs;
+  for (int i = 0; i < 5; ++i) {
+    RunProperties c = run(TestKind::compression, 3e9, 0.3, 5e9, 1e7 * (2 + i), 4e4);
+    RunProperties t = run(TestKind::tension, 3e9, 0.2, 5e9, 1e6, 4e4);
+    for (RunProperties* r : {&c, &t}) r->params["range"] = range[i], r->params["kr"] = 0.0, r->source += cat("_g", i);
+    runs.push_back(c);
+    runs.push_back(t);
+  }
+  const RelationStudy s = study_relations(runs);
+  bool found = false;
+  for (const GroupInfluence& e : s.influence) {
+    EXPECT_NE(e.group, "kr");
+    if (e.group != "range" || e.output != "σc/σt") continue;
+    found = true;
+    EXPECT_NEAR(e.rho, 1.0, 1e-12);
+  }
+  EXPECT_TRUE(found);
+  EXPECT_EQ(find(s, "sc_st_vs_range.pair").x.size(), 5u);
+}
+
 TEST(Relations, SpearmanByHand) {
   EXPECT_NEAR(spearman_rho({1, 2, 3, 4, 5}, {1, 4, 9, 16, 25}), 1.0, 1e-15);
   EXPECT_NEAR(spearman_rho({1, 2, 3, 4, 5}, {2, 1, 4, 3, 5}), 0.8, 1e-12);  // 1 − 6·4/(5·24)
