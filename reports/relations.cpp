@@ -1,5 +1,6 @@
 #include "reports/relations.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -278,7 +279,9 @@ void add_influence(RelationStudy& s, const std::vector<Ctx>& pairs) {
       rel.x_label = g.name + " [-]";
       rel.y_label = o.label;
       rel.title = cat(o.name, " against the law parameter ", g.name, " (compression/tension pairs)");
-      rel.logx = true;
+      // a log axis for parameters varied over decades (kr, mr), not for one like range (1-1.6)
+      const auto [lo, hi] = std::minmax_element(rel.x.begin(), rel.x.end());
+      rel.logx = *lo > 0 && *hi / *lo > 3;
       rel.skipped = "scatter over a sweep that varies other groups too: no model fitted; Spearman ρ in the influence table";
       s.relations.push_back(std::move(rel));
     }

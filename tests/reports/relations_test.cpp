@@ -181,6 +181,7 @@ TEST(Relations, InfluenceCoversEveryVariedOptionalParameter) {
   }
   EXPECT_TRUE(found);
   EXPECT_EQ(find(s, "sc_st_vs_range.pair").x.size(), 5u);
+  EXPECT_FALSE(find(s, "sc_st_vs_range.pair").logx);  // 1-1.4: no decades to spread
 }
 
 TEST(Relations, SpearmanByHand) {
