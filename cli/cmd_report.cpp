@@ -18,14 +18,15 @@
 namespace demlab::cli {
 namespace {
 
-// A readable run file whose test is "cutting" (tests_lab/tool_cutting_2d.lua).
-bool is_cutting_run(const std::string& path) {
+// The test of a readable run file ("compression", "cutting", ...); "" when
+// the file cannot be read (the report itself says what is wrong with it).
+std::string test_of(const std::string& path) {
   try {
     const RunRecord run = read_run_file(path);
     auto it = run.text.find("test");
-    return it != run.text.end() && it->second == "cutting";
+    return it == run.text.end() ? "" : it->second;
   } catch (const std::exception&) {
-    return false;  // the report itself says what is wrong with the file
+    return "";
   }
 }
 
@@ -57,12 +58,14 @@ ExtractOptions::Window window_of(const std::string& window) {
   input_error("--window '", window, "': expected auto, bonds or stress");
 }
 
-// Without --kind: compare with --against, run for one input (cutting for a
-// run of the cutting protocol, which has its own report), relations for several.
+// Without --kind: compare with --against, run for one input (cutting or
+// brazilian for a run of those protocols, which have their own reports),
+// relations for several.
 std::string default_kind(const std::vector<std::string>& files, bool against) {
   if (against) return "compare";
   if (files.size() != 1) return "relations";
-  return is_cutting_run(files[0]) ? "cutting" : "run";
+  const std::string test = test_of(files[0]);
+  return test == "cutting" || test == "brazilian" ? test : "run";
 }
 
 void print_kinds(std::ostream& os) {
@@ -82,8 +85,8 @@ int cmd_report(int argc, char** argv) {
                  "demlab report RUN.h5 [RUN.h5 ...] [--kind NAME] --out DIR\n\n"
                  "Extracts macro properties from run files and draws a report (a folder as input stands\n"
                  "for its *.h5 files).");
-  cl.add()("kind", po::value(&kind), "report kind (see below); default: run for one input (cutting for a "
-                                     "cutting run), relations for several, compare when --against is given")
+  cl.add()("kind", po::value(&kind), "report kind (see below); default: run for one input (cutting or "
+                                     "brazilian for such a run), relations for several, compare when --against is given")
       ("out,o", po::value(&out), "output folder (created; index.md, summary.json and the figures go there)")
       ("against", po::value(&against)->multitoken(), "the second set of run files, for --kind compare")
       ("label", po::value(&label_a), "name of the (first) set in the report")

@@ -19,6 +19,9 @@ const std::vector<ReportInfo>& report_kinds() {
        &report::write_compare_report},
       {"cutting", "one tool-cutting run (tests_lab/tool_cutting_2d.lua): cutting force, tool temperature, wear and heat against distance",
        1, &report::write_cutting_report},
+      {"brazilian", "one Brazilian test (tests_lab/brazilian_*d.lua): force-displacement, sigma_t,BTS = 2F/(pi D t), "
+       "the expansion across the loading line, bonds broken by mode",
+       1, &report::write_brazilian_report},
   };
   return rows;
 }

@@ -71,5 +71,6 @@ ReportResult write_run_report(const ReportRequest& request);
 ReportResult write_relations_report(const ReportRequest& request);
 ReportResult write_compare_report(const ReportRequest& request);
 ReportResult write_cutting_report(const ReportRequest& request);
+ReportResult write_brazilian_report(const ReportRequest& request);
 
 }  // namespace demlab::report

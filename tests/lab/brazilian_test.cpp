@@ -16,13 +16,19 @@
 // The shipped protocols: σt,BTS = 2 F_max/(π D t) recomputed from the
 // series, D the particles' extent along the loading line at the start of
 // loading, the disc (2D) or short cylinder (3D) geometry from the snapshot,
-// a peak passed and the splitting done by tension.
+// a peak passed and the splitting done by tension. The report (`demlab
+// report RUN.h5` picks the brazilian kind from the run's test) states the
+// same σt,BTS and the elastic disc's expansion of the material's targets,
+// worked out here from E and ν (2D: plane-strain E, ν → E' = E/(1 − ν²),
+// ν' = ν/(1 − ν)).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "engine/io/run_file.hpp"
 
@@ -116,6 +122,22 @@ TEST(Brazilian2D, DiscSplitsAtTwoFOverPiDt) {
   const RunRecord rec = run("tests_lab/brazilian_2d.lua", "--set n=300 --set snapshots=1", "disc_2d");
   check_splitting(rec, 1.0);  // the 2D disc thickness
   EXPECT_EQ(rec.text_attr("text.shape"), "disc");
+
+  const fs::path out = scratch("disc_2d_report");
+  const std::string cmd = std::string(DEMLAB_BINARY) + " report " + scratch("disc_2d.h5").string() + " --out " +
+                          out.string() + " > " + scratch("report.log").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream in(out / "summary.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["kind"], "brazilian");
+  const auto& F = rec.column("force");
+  const double D = rec.number_attr("meta.diameter");
+  EXPECT_NEAR(j["sigma_t_bts"].get<double>() / (2 * *std::max_element(F.begin(), F.end()) / (M_PI * D)), 1.0, 1e-9);
+  const double E = rec.number_attr("meta.target_E"), nu = rec.number_attr("meta.target_nu");
+  const double Ep = E / (1 - nu * nu), nup = nu / (1 - nu);
+  EXPECT_NEAR(j["elastic_disc_compliance"].get<double>() * (M_PI * Ep) / (4 - M_PI + M_PI * nup), 1.0, 1e-9);
+  for (const char* png : {"force_displacement.png", "expansion.png", "bonds_broken.png"})
+    EXPECT_TRUE(fs::exists(out / png)) << png;
 }
 
 TEST(Brazilian3D, ShortCylinderSplitsAtTwoFOverPiDt) {

@@ -1,0 +1,192 @@
+// The `brazilian` report: one run of a Brazilian test (tests_lab/brazilian_*d.lua,
+// test = "brazilian"): the force–displacement curve with σt,BTS = 2 F_max/(π D t),
+// the expansion across the loading line against the elastic disc's, and the
+// bonds broken by mode as the platens close.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "engine/core/error.hpp"
+#include "reports/report_parts.hpp"
+
+namespace demlab::report {
+namespace {
+
+const char* const kRequired[] = {"force", "displacement", "stress_bts", "expansion", "broken_tension", "broken_shear"};
+
+std::string text(const RunRecord& r, const char* key) {
+  auto it = r.text.find(key);
+  return it == r.text.end() || it->second.empty() ? "–" : it->second;
+}
+
+std::vector<double> scaled(const std::vector<double>& v, double s) {
+  std::vector<double> o(v);
+  for (double& x : o) x *= s;
+  return o;
+}
+
+Unit force_unit(double magnitude) {
+  if (magnitude >= 1e6) return {1e6, "MN"};
+  if (magnitude >= 1e3) return {1e3, "kN"};
+  return {1.0, "N"};
+}
+
+std::string stop_reason(const RunRecord& r) {
+  const std::string* s = r.find_text("stop");
+  return s ? *s : "–";
+}
+
+const RunRecord& the_run(const RunSet& set, ReportResult& res) {
+  res.skipped = set.skipped;
+  if (set.runs.size() + set.skipped.size() != 1)
+    input_error("report kind 'brazilian' takes one run file, got ", set.runs.size() + set.skipped.size());
+  if (set.runs.empty()) {
+    std::string why;
+    for (const SkippedRun& s : res.skipped) why += "\n  " + s.path + ": " + s.reason;
+    input_error("report kind 'brazilian': no usable run:", why);
+  }
+  const RunRecord& run = set.runs[0];
+  auto test = run.text.find("test");
+  if (test == run.text.end() || test->second != "brazilian")
+    input_error("report kind 'brazilian': run file '", run.source, "' is a '",
+                test == run.text.end() ? std::string("(no test attribute)") : test->second,
+                "' run, expected test = 'brazilian' (tests_lab/brazilian_2d.lua, brazilian_3d.lua)");
+  for (const char* k : kRequired) run.column(k);  // InputError naming the file and the missing series
+  return run;
+}
+
+// The expansion per unit force of an elastic disc under two point loads,
+// ΔD/F = (4 − π + π ν)/(π E t), with the 2D moduli E′ = E/(1 − ν²),
+// ν′ = ν/(1 − ν) of the plane-strain targets in 2D (demlab's 2D E and ν
+// are plane-strain values of E′, ν′), E and ν themselves in 3D.
+double elastic_disc_compliance(int dim, double E, double nu, double t) {
+  const double Ep = dim == 2 ? E / (1 - nu * nu) : E;
+  const double nup = dim == 2 ? nu / (1 - nu) : nu;
+  return (4 - M_PI + M_PI * nup) / (M_PI * Ep * t);
+}
+
+}  // namespace
+
+ReportResult write_brazilian_report(const ReportRequest& req) {
+  ReportResult res;
+  const RunRecord& run = the_run(req.sets.at(0), res);
+  res.runs_used = 1;
+  const int dim = static_cast<int>(run.number_attr("dim"));
+  const double sigma_t = run.meta_or_nan("sigma_t_bts"), F_max = run.meta_or_nan("peak_force");
+  const double D = run.meta_or_nan("diameter"), t = run.meta_or_nan("disc_thickness");
+  const double target_st = run.meta_or_nan("target_sigma_t");
+  const double E = run.meta_or_nan("target_E"), nu = run.meta_or_nan("target_nu");
+  const double measured_c = run.meta_or_nan("expansion_compliance");
+  const double elastic_c = elastic_disc_compliance(dim, E, nu, t);
+
+  const auto& F = run.column("force");
+  const Unit fu = force_unit(std::isfinite(F_max) ? F_max : 0.0);
+  const std::vector<double> Fs = scaled(F, 1.0 / fu.scale);
+  const std::vector<double> d_um = scaled(run.column("displacement"), 1e6);
+  const std::vector<double> e_um = scaled(run.column("expansion"), 1e6);
+  const auto peak = std::max_element(F.begin(), F.end());
+  const std::size_t k_peak = peak - F.begin();
+  const int w = req.options.width, h = req.options.height;
+
+  std::vector<Figure> figures;
+  {
+    Figure f;
+    f.name = "force_displacement";
+    f.title = cat("Platen force against displacement: σt,BTS = 2 Fmax/(π D t) = ", num(sigma_t / 1e6),
+                  " MPa");
+    f.xlabel = "platen displacement δ [µm]";
+    f.ylabel = cat("platen force F [", fu.name, "]");
+    f.series.push_back({"simulated", d_um, Fs, "lines lw 2 lc rgb '#1f77b4'"});
+    if (F.size() > 0)
+      f.series.push_back({cat("peak F_max = ", num(F_max / fu.scale), " ", fu.name), {d_um[k_peak]}, {Fs[k_peak]},
+                          "points pt 7 ps 1.6 lc rgb '#d62728'"});
+    f.width = w, f.height = h;
+    figures.push_back(f);
+  }
+  {
+    Figure f;
+    f.name = "expansion";
+    f.title = "Expansion across the loading line";
+    f.key = "bottom right";
+    f.xlabel = cat("platen force F [", fu.name, "]");
+    f.ylabel = "expansion ΔD [µm]";
+    f.series.push_back({"simulated", Fs, e_um, "lines lw 2 lc rgb '#1f77b4'"});
+    const double F_end = F_max / fu.scale;
+    if (std::isfinite(elastic_c) && std::isfinite(F_end))
+      f.series.push_back({cat("elastic disc of the target E, ν: ΔD/F = (4 − π + πν)/(πEt) = ", num(elastic_c), " m/N"),
+                          {0.0, F_end}, {0.0, elastic_c * F_max * 1e6}, "lines lw 2 dt 2 lc rgb '#7f7f7f'"});
+    if (std::isfinite(measured_c) && std::isfinite(F_end))
+      f.series.push_back({cat("fitted before the first break: ", num(measured_c), " m/N"), {0.0, F_end},
+                          {0.0, measured_c * F_max * 1e6}, "lines lw 1 lc rgb '#d62728'"});
+    f.width = w, f.height = h;
+    figures.push_back(f);
+  }
+  {
+    Figure f;
+    f.name = "bonds_broken";
+    f.title = "Bonds broken as the platens close";
+    f.xlabel = "platen displacement δ [µm]";
+    f.ylabel = "bonds broken [count]";
+    f.series.push_back({"tension", d_um, run.column("broken_tension"), "steps lw 2 lc rgb '#d62728'"});
+    f.series.push_back({"shear", d_um, run.column("broken_shear"), "steps lw 2 lc rgb '#1f77b4'"});
+    f.extra.push_back(cat("set arrow from ", d_um.empty() ? 0.0 : d_um[k_peak], ", graph 0 to ",
+                          d_um.empty() ? 0.0 : d_um[k_peak], ", graph 1 nohead dt 3 lc rgb '#7f7f7f'"));
+    f.width = w, f.height = h;
+    figures.push_back(f);
+  }
+  res.figures = draw_all(figures, req.out_dir, req.options.gnuplot);
+
+  const double bt = run.meta_or_nan("broken_tension"), bs = run.meta_or_nan("broken_shear");
+  nlohmann::json j;
+  j["kind"] = "brazilian";
+  j["source"] = run.source;
+  j["dim"] = dim;
+  j["material"] = text(run, "material");
+  j["protocol"] = text(run, "protocol");
+  j["program_version"] = text(run, "program_version");
+  j["git_revision"] = text(run, "git_revision");
+  j["sigma_t_bts"] = jnum(sigma_t);
+  j["peak_force"] = jnum(F_max);
+  j["peak_displacement"] = jnum(run.meta_or_nan("peak_displacement"));
+  j["diameter"] = jnum(D);
+  j["thickness"] = jnum(t);
+  j["target_sigma_t"] = jnum(target_st);
+  j["sigma_t_bts_over_target"] = jnum(sigma_t / target_st);
+  j["broken_tension"] = jnum(bt);
+  j["broken_shear"] = jnum(bs);
+  j["expansion_compliance"] = jnum(measured_c);
+  j["elastic_disc_compliance"] = jnum(elastic_c);
+  j["stop"] = stop_reason(run);
+  j["quasi_static_ok"] = jnum(run.meta_or_nan("qs_unbalanced_ok"));
+  nlohmann::json figs = nlohmann::json::array();
+  for (const Figure& f : figures) figs.push_back(f.name + ".png");
+  j["figures"] = figs;
+  j["skipped"] = skipped_json(res.skipped);
+
+  std::string md;
+  md += "# Brazilian test report: " + std::filesystem::path(run.source).filename().string() + "\n\n";
+  md += cat("- run file: `", run.source, "`\n- protocol: ", text(run, "protocol"), "; material: ", text(run, "material"),
+            "; law: ", text(run, "law"), "; ", dim, "D\n- written by demlab ", text(run, "program_version"), " (",
+            text(run, "git_revision"), ") at ", text(run, "created"), "\n\n");
+  md += "| quantity | value |\n|---|---|\n";
+  md += "| σt,BTS = 2 F_max/(π D t) [MPa] | " + num(sigma_t / 1e6) + " |\n";
+  md += "| target σt of the material file [MPa] | " + num(target_st / 1e6) + " (σt,BTS / σt = " +
+        num(sigma_t / target_st, 3) + ") |\n";
+  md += cat("| F_max [", fu.name, "] | ", num(F_max / fu.scale), " |\n");
+  md += "| δ at the peak [µm] | " + num(run.meta_or_nan("peak_displacement") * 1e6) + " |\n";
+  md += "| diameter D, thickness t [mm] | " + num(D * 1e3) + ", " + num(t * 1e3) + " |\n";
+  md += "| bonds broken in tension / shear | " + num(bt) + " / " + num(bs) + " |\n";
+  md += "| expansion ΔD/F before the first break [m/N] | " + num(measured_c) + " (elastic disc of the target E, ν: " +
+        num(elastic_c) + ") |\n";
+  md += "| stop | " + stop_reason(run) + " |\n\n";
+  md += "The elastic disc's ΔD/F = (4 − π + πν)/(πEt) is Hertz's point-loaded disc; a packing calibrated to E, ν "
+        "in uniaxial tests widens by about that much when its elastic response is isotropic.\n\n";
+  md += "## Figures\n\n";
+  for (const Figure& f : figures) md += md_figure(f.name + ".png", f.title);
+  md += md_skipped(res.skipped);
+
+  finish_report(res, req.out_dir, j, md);
+  return res;
+}
+
+}  // namespace demlab::report
