@@ -5,15 +5,12 @@
 -- which gives the densest packing the size distribution allows. Reports the
 -- porosity and the coordination number.
 --
--- Servo (as PFC's): each wall moves inward at v = gain · (p − σ) A / (k N_c Δt),
--- limited to |v| ≤ v_max = step_limit · R̄ / Δt, where σ is the stress on
--- that pair of walls, A the wall area, N_c the particles touching the wall
--- and k the contact stiffness: k N_c / A is the stress the wall gains per
--- metre of travel if only its own contacts deformed, so gain < 1 keeps the
--- control loop stable; with no contact the wall moves at v_max.
+-- Servo: demlab.servo (as PFC's), each wall's travel per step limited to
+-- step_limit · R̄.
 local util = require "demlab.util"
 local specimen = require "demlab.specimen"
 local materials = require "demlab.materials"
+local walls = require "demlab.servo"
 
 local C = {}
 
@@ -32,43 +29,10 @@ C.defaults = {
 
 -- One servo stage: walls close in (or ease off) until every axis holds p.
 local function servo(spec, o, p, k, label)
-  local sim, dim = spec.sim, spec.dim
-  local dt = sim:time_step()
-  local v_max = o.step_limit * spec.r_mean / dt
-  local taken, reason = 0, "max_steps"
-  local sigma = {}
-  while taken < o.max_steps do
-    sim:step(o.every)
-    taken = taken + o.every
-    local ok = true
-    local lo, hi = specimen.wall_box(spec)
-    for a = 1, dim do
-      sigma[a] = specimen.wall_stress(spec, a)
-      local area = dim == 2 and spec.thickness or 1.0
-      for b = 1, dim do if b ~= a then area = area * (hi[b] - lo[b]) end end
-      local nc = math.max(sim:wall(spec.walls.lo[a]).contacts, sim:wall(spec.walls.hi[a]).contacts)
-      -- the error is clamped to ±p: easing off from a higher stress moves the
-      -- walls out no faster than closing in moves them in (no overshoot)
-      local err = util.clamp(p - sigma[a], -p, p)
-      local v = nc == 0 and v_max or util.clamp(o.gain * err * area / (k * nc * dt), -v_max, v_max)
-      sim:set_wall_velocity(spec.walls.lo[a], util.axis_vec(dim, a, v))
-      sim:set_wall_velocity(spec.walls.hi[a], util.axis_vec(dim, a, -v))
-      ok = ok and math.abs(sigma[a] - p) <= o.tolerance * p
-    end
-    local unb = sim:stats().unbalanced_ratio
-    if taken % (20 * o.every) == 0 then
-      demlab.progress(-1, string.format("%s: σ = %s (target %s), unbalanced %.2g",
-        label, util.si(sigma[dim], "Pa"), util.si(p, "Pa"), unb))
-    end
-    if ok and unb < o.unbalanced then reason = "converged"; break end
-  end
-  for a = 1, dim do
-    sim:set_wall_velocity(spec.walls.lo[a], util.zero(dim))
-    sim:set_wall_velocity(spec.walls.hi[a], util.zero(dim))
-  end
+  local taken, reason = walls.converge(spec, p, k, o, label)
   if reason ~= "converged" then
     util.say("compaction", "warning: %s did not converge within %d steps (unbalanced %.3g)", label, o.max_steps,
-      sim:stats().unbalanced_ratio)
+      spec.sim:stats().unbalanced_ratio)
   end
   return taken, reason
 end

@@ -1,0 +1,73 @@
+-- demlab.servo: a pair of opposite walls servo-controlled to hold a normal
+-- stress, as PFC's servo: each wall moves inward at
+-- v = gain · (p − σ) A / (k N_c Δt), limited to |v| ≤ v_max, where σ is the
+-- stress on that pair of walls, A the wall area, N_c the particles touching
+-- the wall and k the contact stiffness: k N_c / A is the stress the wall gains
+-- per metre of travel if only its own contacts deformed, so gain < 1 keeps
+-- the control loop stable; with no contact the wall moves at v_max. Used by
+-- dynamic compaction (demlab.compaction) and by the confinement of triaxial
+-- tests (demlab.uniaxial with confinement > 0).
+local util = require "demlab.util"
+local specimen = require "demlab.specimen"
+
+local S = {}
+
+-- Sets the velocities of the walls of axis a from the stress they hold now.
+-- lo, hi: specimen.wall_box(spec). Returns σ, the compressive stress on the pair [Pa].
+function S.axis(spec, a, p, k, gain, v_max, lo, hi)
+  local sim, dim = spec.sim, spec.dim
+  local sigma = specimen.wall_stress(spec, a)
+  local area = dim == 2 and spec.thickness or 1.0
+  for b = 1, dim do if b ~= a then area = area * (hi[b] - lo[b]) end end
+  local nc = math.max(sim:wall(spec.walls.lo[a]).contacts, sim:wall(spec.walls.hi[a]).contacts)
+  -- the error is clamped to ±p: easing off from a higher stress moves the
+  -- walls out no faster than closing in moves them in (no overshoot)
+  local err = util.clamp(p - sigma, -p, p)
+  local v = nc == 0 and v_max or util.clamp(gain * err * area / (k * nc * sim:time_step()), -v_max, v_max)
+  sim:set_wall_velocity(spec.walls.lo[a], util.axis_vec(dim, a, v))
+  sim:set_wall_velocity(spec.walls.hi[a], util.axis_vec(dim, a, -v))
+  return sigma
+end
+
+-- Every wall pair servo-controlled to p until each holds it within
+-- o.tolerance and the unbalanced-force ratio is below o.unbalanced, or
+-- o.max_steps (o: gain, step_limit (wall travel per step in mean radii),
+-- tolerance, unbalanced, every, max_steps). k: the contact stiffness [N/m].
+-- Returns the steps taken and "converged" or "max_steps".
+function S.converge(spec, p, k, o, label)
+  local sim, dim = spec.sim, spec.dim
+  local dt = sim:time_step()
+  local v_max = o.step_limit * spec.r_mean / dt
+  local taken, reason = 0, "max_steps"
+  local sigma = {}
+  while taken < o.max_steps do
+    sim:step(o.every)
+    taken = taken + o.every
+    local ok = true
+    local lo, hi = specimen.wall_box(spec)
+    for a = 1, dim do
+      sigma[a] = S.axis(spec, a, p, k, o.gain, v_max, lo, hi)
+      ok = ok and math.abs(sigma[a] - p) <= o.tolerance * p
+    end
+    local unb = sim:stats().unbalanced_ratio
+    if taken % (20 * o.every) == 0 then
+      demlab.progress(-1, string.format("%s: σ = %s (target %s), unbalanced %.2g",
+        label, util.si(sigma[dim], "Pa"), util.si(p, "Pa"), unb))
+    end
+    if ok and unb < o.unbalanced then reason = "converged"; break end
+  end
+  local axes = {}
+  for a = 1, dim do axes[a] = a end
+  S.stop(spec, axes)
+  return taken, reason
+end
+
+-- Stops the walls of the given axes.
+function S.stop(spec, axes)
+  for _, a in ipairs(axes) do
+    spec.sim:set_wall_velocity(spec.walls.lo[a], util.zero(spec.dim))
+    spec.sim:set_wall_velocity(spec.walls.hi[a], util.zero(spec.dim))
+  end
+end
+
+return S
