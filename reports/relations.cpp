@@ -165,6 +165,55 @@ const EqSpec kEquations[] = {
      }},
 };
 
+// Where each analytic relation's derivation holds (relations.hpp lists the
+// reasons); a point outside counts against the relation's validity.
+struct Validity {
+  const char* eqs;  // the equations it applies to, space-separated
+  const char* text;
+  bool (*holds)(const Ctx&);
+};
+
+bool small_nu(double nu) { return nu >= 0.0 && nu <= 0.05; }
+bool line_nu(double nu) { return nu >= 0.0 && nu < 0.5; }
+bool near_half_nu(double nu) { return nu >= 0.4 && nu < 0.5; }
+bool sc_much_above_st(const Ctx& k) { return sc(k) >= 2.0 * st(k); }
+
+const Validity kValidity[] = {
+    {"91", "ν → 0: ν_c ≤ 0.05", [](const Ctx& k) { return small_nu(nuc(k)); }},
+    {"92 93 94", "ν → 0: ν_c, ν_t ≤ 0.05", [](const Ctx& k) { return small_nu(nuc(k)) && small_nu(nut(k)); }},
+    {"97 104", "0 ≤ ν_c < 1/2", [](const Ctx& k) { return line_nu(nuc(k)); }},
+    {"98", "0 ≤ ν_t < 1/2, σc ≥ 2 σt", [](const Ctx& k) { return line_nu(nut(k)) && sc_much_above_st(k); }},
+    {"99", "0 ≤ ν_c, ν_t < 1/2, σc ≥ 2 σt",
+     [](const Ctx& k) { return line_nu(nuc(k)) && line_nu(nut(k)) && sc_much_above_st(k); }},
+    {"111 113 115", "ν_c ≥ 0.4 (first order about ν = 1/2), σc > σt",
+     [](const Ctx& k) { return near_half_nu(nuc(k)) && sc(k) > st(k); }},
+    {"112 114", "ν_t ≥ 0.4 (first order about ν = 1/2), σc > σt",
+     [](const Ctx& k) { return near_half_nu(nut(k)) && sc(k) > st(k); }},
+};
+
+const Validity* validity_of(const std::string& eq) {
+  for (const Validity& v : kValidity) {
+    const std::string list = std::string(" ") + v.eqs + " ";
+    if (list.find(" " + eq + " ") != std::string::npos) return &v;
+  }
+  return nullptr;
+}
+
+// Fits a relation with at least kMinFitPoints points; else says why not.
+template <class FitFn>
+void fit_if_enough(Relation& rel, FitFn fit) {
+  if (rel.x.size() < kMinFitPoints) {
+    rel.skipped = cat(rel.x.size(), " point(s): a fit needs at least ", kMinFitPoints);
+    return;
+  }
+  try {
+    rel.fit = fit();
+    rel.fitted = true;
+  } catch (const InputError& e) {
+    rel.skipped = e.what();
+  }
+}
+
 std::string param_key(const RunProperties& r) {
   std::string key = std::to_string(r.dim);
   char buf[48];
@@ -187,9 +236,21 @@ void summarise_errors(AnalyticCheck& a) {
   }
   a.mean_abs_rel_error = n ? sum / static_cast<double>(n) : kNaN;
   a.max_abs_rel_error = n ? worst : kNaN;
+  a.flag = !(a.mean_abs_rel_error > kAnalyticTolerance) ? AnalyticFlag::ok
+           : a.outside_validity > 0                     ? AnalyticFlag::outside_validity
+                                                        : AnalyticFlag::does_not_hold;
 }
 
 }  // namespace
+
+const char* flag_name(AnalyticFlag f) {
+  switch (f) {
+    case AnalyticFlag::ok: return "ok";
+    case AnalyticFlag::outside_validity: return "outside_validity";
+    case AnalyticFlag::does_not_hold: return "does_not_hold";
+  }
+  return "ok";
+}
 
 RunGroups groups_of(const RunProperties& r) {
   RunGroups g;
@@ -319,12 +380,7 @@ RelationStudy study_relations(const std::vector<RunProperties>& all) {
         rel.sources.push_back(r->source);
       }
       if (rel.x.empty()) continue;  // no run of this test carries these groups
-      try {
-        rel.fit = run_fit(spec.kind, rel.x, rel.y);
-        rel.fitted = true;
-      } catch (const InputError& e) {
-        rel.skipped = e.what();
-      }
+      fit_if_enough(rel, [&] { return run_fit(spec.kind, rel.x, rel.y); });
       s.relations.push_back(std::move(rel));
     }
   }
@@ -374,12 +430,7 @@ RelationStudy study_relations(const std::vector<RunProperties>& all) {
       rel.sources.push_back(k.c->source + " + " + k.t->source);
     }
     if (!rel.x.empty()) {
-      try {
-        rel.fit = fit_linear_or_two_regime(rel.x, rel.y);
-        rel.fitted = true;
-      } catch (const InputError& e) {
-        rel.skipped = e.what();
-      }
+      fit_if_enough(rel, [&] { return fit_linear_or_two_regime(rel.x, rel.y); });
       s.relations.push_back(std::move(rel));
     }
   }
@@ -390,6 +441,8 @@ RelationStudy study_relations(const std::vector<RunProperties>& all) {
     a.eq = eq.eq;
     a.statement = eq.statement;
     a.scope = eq.pair ? "compression/tension pairs" : "compression runs";
+    const Validity* valid = validity_of(eq.eq);
+    if (valid) a.validity = valid->text;
     Overlay ov;
     ov.label = cat("eq. ", eq.eq);
     for (const Ctx& k : eq.pair ? pairs : singles) {
@@ -398,6 +451,7 @@ RelationStudy study_relations(const std::vector<RunProperties>& all) {
       a.simulated.push_back(sim);
       a.analytic.push_back(ana);
       a.sources.push_back(eq.pair ? k.c->source + " + " + k.t->source : k.c->source);
+      if (valid && !valid->holds(k)) ++a.outside_validity;
       if (eq.overlay) ov.x.push_back(eq.overlay_x(k));
     }
     if (eq.scale_fitted && a.simulated.size() >= 2) {
@@ -410,6 +464,7 @@ RelationStudy study_relations(const std::vector<RunProperties>& all) {
     } else if (eq.scale_fitted) {
       a.simulated.clear();
       a.analytic.clear();
+      a.outside_validity = 0;
     }
     if (eq.overlay && !a.analytic.empty()) {
       ov.y = a.analytic;

@@ -4,7 +4,18 @@
 // (E/K_n and ν against K_T/K_n, E/K_n against ν, K_T/K_n against (2ν−1)^4,
 // strength against K_n R/R_n and R_T/R_n, σc/σt against R_T/R_n) and the
 // monograph's analytic relations (eq. 91–94, 97–99, 104, 111–115) evaluated
-// on the same data with their error.
+// on the same data with their error, flagged beyond kAnalyticTolerance.
+//
+// The validity each analytic relation is checked against, from its
+// derivation (monograph §4.10):
+//   eq. 91–94   the limit ν → 0: taken as ν ≤ 0.05, where eq. 97's factor
+//               1 − 2ν is within 10 % of 1 (both ν of a pair)
+//   eq. 97, 104 the line between the end points ν = 0 and ν = 1/2: 0 ≤ ν < 1/2
+//   eq. 98, 99  the same, and σc ≫ σt (stated for eq. 99; eq. 98 vanishes at
+//               σc = σt): taken as σc ≥ 2 σt
+//   eq. 111–115 eq. 109–110 are the hyperbola eq. 107 expanded to first order
+//               about K_T/K_n = 0, where ν = 1/2: taken as ν ≥ 0.4, where the
+//               expansion errs by at most (1/ν − 2)²/4 ≈ 6 %; and σc > σt
 //
 // E and ν are the true constants (plane-strain converted in 2D), as in the
 // monograph's relations. K_n is the normal stiffness of the test: K_nc for a
@@ -55,6 +66,10 @@ struct Overlay {
   std::vector<double> x, y;
 };
 
+// A relation with fewer points than this is neither fitted nor drawn: two
+// points fix any line with R² = 1, one point fixes nothing.
+constexpr std::size_t kMinFitPoints = 3;
+
 struct Relation {
   std::string id;       // stable key, e.g. "E_Kn_vs_nu.compression"
   std::string test;     // "compression", "tension" or "pair"
@@ -67,6 +82,7 @@ struct Relation {
   std::string skipped;  // why there is no fit (too few points, x constant, ...)
   std::vector<Overlay> overlays;
   bool logx = false;    // drawn on a logarithmic x axis (a group swept over decades)
+  bool drawn() const { return x.size() >= kMinFitPoints; }  // worth a figure
 };
 
 // How closely each output of the compression/tension pairs follows each
@@ -82,12 +98,24 @@ struct GroupInfluence {
   std::size_t n = 0;
 };
 
+// An analytic relation "holds" on the data when its mean relative error is
+// at most this; beyond it the check is flagged, and says whether data lie
+// outside the relation's stated validity (then the error is expected) or all
+// inside it (then the relation does not hold for these runs).
+constexpr double kAnalyticTolerance = 0.25;
+
+enum class AnalyticFlag { ok, outside_validity, does_not_hold };
+const char* flag_name(AnalyticFlag f);  // "ok", "outside_validity", "does_not_hold"
+
 struct AnalyticCheck {
   std::string eq;         // "91", "92", ...
   std::string statement;  // the relation as written, simulated side first
   std::string scope;      // "compression runs" or "compression/tension pairs"
+  std::string validity;   // where the monograph's derivation holds, as checked here
   std::vector<double> simulated, analytic;
   std::vector<std::string> sources;
+  std::size_t outside_validity = 0;  // data points outside `validity`
+  AnalyticFlag flag = AnalyticFlag::ok;
   double mean_abs_rel_error = 0.0;  // mean |analytic − simulated|/|simulated|
   double max_abs_rel_error = 0.0;
   std::vector<std::pair<std::string, double>> fitted;  // coefficients fitted on the data (a_o of eq. 104)

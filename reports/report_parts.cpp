@@ -122,7 +122,11 @@ nlohmann::json study_json(const RelationStudy& s) {
     nlohmann::json e;
     e["statement"] = a.statement;
     e["scope"] = a.scope;
+    e["validity"] = a.validity;
     e["n"] = a.simulated.size();
+    e["outside_validity"] = a.outside_validity;
+    e["tolerance"] = kAnalyticTolerance;
+    e["flag"] = a.skipped.empty() ? flag_name(a.flag) : "not_evaluated";
     e["mean_abs_rel_error"] = jnum(a.mean_abs_rel_error);
     e["max_abs_rel_error"] = jnum(a.max_abs_rel_error);
     nlohmann::json fitted = nlohmann::json::object();
@@ -336,7 +340,8 @@ Figure relation_figure(const std::string& name, const Relation& rel, int w, int 
 std::optional<Figure> parity_figure(const std::string& name, const std::vector<AnalyticCheck>& checks, int w, int h) {
   Figure f;
   f.name = name;
-  f.title = "Analytic relations against the simulations (each quantity scaled by its largest simulated value)";
+  // Short: a long title is clipped at the canvas edge once the key sits outside the plot.
+  f.title = "Analytic relations against the simulations";
   f.xlabel = "simulated / max(simulated) [-]";
   f.ylabel = "analytic / max(simulated) [-]";
   f.width = w;
@@ -349,7 +354,8 @@ std::optional<Figure> parity_figure(const std::string& name, const std::vector<A
     double m = 0;
     for (double v : a.simulated) m = std::max(m, std::abs(v));
     if (!(m > 0)) continue;
-    PlotSeries s{cat("eq. ", a.eq, " (mean err ", num(100 * a.mean_abs_rel_error, 3), " %)"), {}, {},
+    const char* flag = a.flag == AnalyticFlag::ok ? "" : a.flag == AnalyticFlag::outside_validity ? ", outside validity" : ", does not hold";
+    PlotSeries s{cat("eq. ", a.eq, ": mean error ", num(100 * a.mean_abs_rel_error, 3), " %", flag), {}, {},
                  std::string("points pt ") + pts[k++ % 13] + " ps 1.2"};
     for (std::size_t i = 0; i < a.simulated.size(); ++i) s.x.push_back(a.simulated[i] / m), s.y.push_back(a.analytic[i] / m);
     f.series.push_back(s);
@@ -357,9 +363,9 @@ std::optional<Figure> parity_figure(const std::string& name, const std::vector<A
   if (f.series.empty()) return std::nullopt;
   f.series.push_back({"analytic = simulated", {-0.05, 1.1}, {-0.05, 1.1}, "lines lw 1 dt 2 lc rgb '#555555'"});
   // A relation far off (a denominator near zero) must not squash the others onto one line.
-  f.extra = {"set xrange [-0.05:1.1]", "set yrange [-0.5:2.5]"};
-  // A short note, so the figure keeps the size asked for.
-  f.xlabel += "  (values off the plot: see the table)";
+  // The note sits under the key, in the canvas's free corner: on the axis label it was clipped at the left edge.
+  f.extra = {"set xrange [-0.05:1.1]", "set yrange [-0.5:2.5]",
+             "set label 'values off the plot: see the table in index.md' at screen 0.98, screen 0.04 right"};
   return f;
 }
 
@@ -395,14 +401,36 @@ std::string md_fits_table(const std::vector<Relation>& relations) {
   return t;
 }
 
+namespace {
+std::string analytic_flag_text(const AnalyticCheck& a) {
+  if (!a.skipped.empty()) return "–";
+  switch (a.flag) {
+    case AnalyticFlag::ok: return "holds";
+    case AnalyticFlag::outside_validity:
+      return cat("**⚠ outside its validity** (", a.outside_validity, " of ", a.simulated.size(), " points)");
+    case AnalyticFlag::does_not_hold: return "**⚠ does not hold** (all points within its validity)";
+  }
+  return "–";
+}
+}  // namespace
+
 std::string md_analytic_table(const std::vector<AnalyticCheck>& checks) {
-  std::string t = "| eq. | relation | on | n | mean rel. error | max rel. error | fitted |\n|---|---|---|---|---|---|---|\n";
+  std::string flagged;
+  for (const AnalyticCheck& a : checks)
+    if (a.skipped.empty() && a.flag != AnalyticFlag::ok) flagged += (flagged.empty() ? "eq. " : ", ") + a.eq;
+  std::string t = cat("A relation holds when its mean relative error is at most ", num(100 * kAnalyticTolerance), " %; beyond that "
+                      "it is flagged, and the flag says whether runs lie outside the validity its derivation states "
+                      "(then a large error is expected) or not.",
+                      flagged.empty() ? std::string() : " **Flagged: " + flagged + ".**", "\n\n");
+  t += "| eq. | relation | on | valid for | n | outside validity | mean rel. error | max rel. error | flag | fitted |\n"
+       "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const AnalyticCheck& a : checks) {
     std::string fitted;
     for (const auto& [k, v] : a.fitted) fitted += k + " = " + num(v, 4) + " ";
-    t += "| " + a.eq + " | " + md_escape(a.statement) + " | " + a.scope + " | " + std::to_string(a.simulated.size()) + " | " +
+    t += "| " + a.eq + " | " + md_escape(a.statement) + " | " + a.scope + " | " + (a.validity.empty() ? "–" : md_escape(a.validity)) +
+         " | " + std::to_string(a.simulated.size()) + " | " + (a.skipped.empty() ? std::to_string(a.outside_validity) : "–") + " | " +
          (a.skipped.empty() ? num(100 * a.mean_abs_rel_error, 3) + " %" : "not evaluated: " + md_escape(a.skipped)) + " | " +
-         (a.skipped.empty() ? num(100 * a.max_abs_rel_error, 3) + " %" : std::string("–")) + " | " +
+         (a.skipped.empty() ? num(100 * a.max_abs_rel_error, 3) + " %" : std::string("–")) + " | " + analytic_flag_text(a) + " | " +
          (fitted.empty() ? "–" : fitted) + " |\n";
   }
   return t;

@@ -169,3 +169,47 @@ TEST(Relations, SpearmanByHand) {
 
 }  // namespace
 }  // namespace demlab
+
+namespace demlab {
+namespace {
+
+// Flags by hand: eq. 97, E_c/K_nc = (1 − 2ν_c) σc R/R_n, holds within 25 % or
+// not, on compression runs with ν_c = 0.2 (inside its validity 0 ≤ ν < 1/2);
+// eq. 91 (ν → 0) on the same runs lies outside its validity ν ≤ 0.05.
+TEST(Relations, AnalyticErrorsBeyondToleranceAreFlagged) {
+  const double R = 1e-3, rn = 1e4, knc = 1e10;
+  auto runs_with = [&](double strength_group) {  // σc R/R_n; E_c/K_nc = 1
+    std::vector<RunProperties> runs;
+    for (int i = 0; i < 3; ++i) runs.push_back(run(TestKind::compression, (2 + i) * 1e9, 0.2, knc, strength_group * rn / R));
+    return runs;
+  };
+  // σc R/R_n = 1: analytic 0.6 against 1, error 40 %: inside its validity, so it does not hold.
+  const RelationStudy bad = study_relations(runs_with(1.0));
+  EXPECT_NEAR(check(bad, "97").mean_abs_rel_error, 0.4, 1e-12);
+  EXPECT_EQ(check(bad, "97").outside_validity, 0u);
+  EXPECT_EQ(check(bad, "97").flag, AnalyticFlag::does_not_hold);
+  // eq. 91: σc R/R_n = 1 against E_c/K_nc = 1: exact, so not flagged though ν = 0.2 > 0.05.
+  EXPECT_NEAR(check(bad, "91").mean_abs_rel_error, 0.0, 1e-12);
+  EXPECT_EQ(check(bad, "91").outside_validity, 3u);
+  EXPECT_EQ(check(bad, "91").flag, AnalyticFlag::ok);
+  // σc R/R_n = 1.5: eq. 97 gives 0.9 against 1 (10 %): holds; eq. 91 gives 1.5 (50 %), beyond its validity.
+  const RelationStudy good = study_relations(runs_with(1.5));
+  EXPECT_NEAR(check(good, "97").mean_abs_rel_error, 0.1, 1e-12);
+  EXPECT_EQ(check(good, "97").flag, AnalyticFlag::ok);
+  EXPECT_NEAR(check(good, "91").mean_abs_rel_error, 0.5, 1e-12);
+  EXPECT_EQ(check(good, "91").flag, AnalyticFlag::outside_validity);
+  EXPECT_EQ(check(good, "91").validity, "ν → 0: ν_c ≤ 0.05");
+}
+
+// Two points fix any line (R² = 1): a relation of 2 runs is not fitted.
+TEST(Relations, FewerThanThreePointsAreNotFitted) {
+  const RelationStudy s = study_relations({run(TestKind::compression, 2e9, 0.3, 5e9, 2e7), run(TestKind::compression, 4e9, 0.2, 6e9, 2e7)});
+  const Relation& lin = find(s, "E_Kn_vs_nu.compression");
+  EXPECT_EQ(lin.x.size(), 2u);
+  EXPECT_FALSE(lin.fitted);
+  EXPECT_FALSE(lin.drawn());
+  EXPECT_EQ(lin.skipped, "2 point(s): a fit needs at least 3");
+}
+
+}  // namespace
+}  // namespace demlab
