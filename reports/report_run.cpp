@@ -71,10 +71,11 @@ ReportResult write_run_report(const ReportRequest& req) {
   md += "| initial bonds | " + num(p.bonds_initial, 8) + " |\n\n";
   md += "## Fits on the linear part\n\n";
   md += cat("Window: records ", p.window_first, " to ", p.window_last - 1, " (", p.window_method, ").\n\n");
-  md += "| fit | slope | intercept | R² |\n|---|---|---|---|\n";
-  md += "| σ_ax = a + E' ε_ax | " + stress(p.stress_fit.slope) + " | " + stress(p.stress_fit.intercept) + " | " +
+  // The lateral fit's slope is −ν': print the property, not the slope, so a reader sees ν' = 0.25, not −0.25.
+  md += "| fit | result | intercept | R² |\n|---|---|---|---|\n";
+  md += "| σ_ax = a + E' ε_ax | E' = " + stress(p.E_prime) + " | a = " + stress(p.stress_fit.intercept) + " | " +
         num(p.stress_fit.r2, 6) + " |\n";
-  md += "| ε_lat = b − ν' ε_ax | " + num(p.lateral_fit.slope, 6) + " | " + num(p.lateral_fit.intercept, 6) + " | " +
+  md += "| ε_lat = b − ν' ε_ax | ν' = " + num(p.nu_prime) + " | b = " + num(p.lateral_fit.intercept, 6) + " | " +
         num(p.lateral_fit.r2, 6) + " |\n\n";
   if (!p.notes.empty()) {
     md += "## Notes\n\n";
