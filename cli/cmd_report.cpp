@@ -1,5 +1,8 @@
 // demlab report: run files in, a report folder out (reports/report.hpp).
 //   demlab report RUN.h5 [RUN.h5 ...] [--kind NAME] --out DIR
+// Without --kind the runs themselves choose (default_report_kind): one run,
+// one material (compression and tension runs, several seeds), or a set that
+// varies micro parameters (relations).
 // A folder given as an input stands for the *.h5 files in it (a sweep's
 // output). Unreadable, incomplete or unextractable inputs are reported on
 // stderr and in the report, and skipped; the report fails only when no
@@ -17,17 +20,6 @@
 
 namespace demlab::cli {
 namespace {
-
-// A readable run file whose test is "cutting" (tests_lab/tool_cutting_2d.lua).
-bool is_cutting_run(const std::string& path) {
-  try {
-    const RunRecord run = read_run_file(path);
-    auto it = run.text.find("test");
-    return it != run.text.end() && it->second == "cutting";
-  } catch (const std::exception&) {
-    return false;  // the report itself says what is wrong with the file
-  }
-}
 
 namespace fs = std::filesystem;
 
@@ -57,14 +49,6 @@ ExtractOptions::Window window_of(const std::string& window) {
   input_error("--window '", window, "': expected auto, bonds or stress");
 }
 
-// Without --kind: compare with --against, run for one input (cutting for a
-// run of the cutting protocol, which has its own report), relations for several.
-std::string default_kind(const std::vector<std::string>& files, bool against) {
-  if (against) return "compare";
-  if (files.size() != 1) return "relations";
-  return is_cutting_run(files[0]) ? "cutting" : "run";
-}
-
 void print_kinds(std::ostream& os) {
   os << "report kinds:\n";
   for (const ReportInfo& r : report_kinds())
@@ -83,7 +67,9 @@ int cmd_report(int argc, char** argv) {
                  "Extracts macro properties from run files and draws a report (a folder as input stands\n"
                  "for its *.h5 files).");
   cl.add()("kind", po::value(&kind), "report kind (see below); default: run for one input (cutting for a "
-                                     "cutting run), relations for several, compare when --against is given")
+                                     "cutting run), material for several runs of one material (same law and micro "
+                                     "parameters; seeds may differ), relations for a set that varies micro parameters, "
+                                     "compare when --against is given")
       ("out,o", po::value(&out), "output folder (created; index.md, summary.json and the figures go there)")
       ("against", po::value(&against)->multitoken(), "the second set of run files, for --kind compare")
       ("label", po::value(&label_a), "name of the (first) set in the report")
@@ -107,16 +93,20 @@ int cmd_report(int argc, char** argv) {
     input_error("--width/--height ", options.width, "x", options.height, ": expected at least 100x100 px");
   options.extract.window = window_of(window);
   const std::vector<std::string> files = expand(inputs), files_against = expand(against);
-  if (kind.empty()) kind = default_kind(files, !against.empty());
-  const ReportInfo& info = find_report(kind);  // an unknown kind fails before any file is read
-  if (info.sets == 2 && against.empty()) input_error("--kind ", kind, " needs a second set: --against RUN.h5 ...");
-  if (info.sets == 1 && !against.empty()) input_error("--against is for --kind compare, not '", kind, "'");
+  if (!kind.empty()) {
+    const ReportInfo& info = find_report(kind);  // an unknown kind fails before any file is read
+    if (info.sets == 2 && against.empty()) input_error("--kind ", kind, " needs a second set: --against RUN.h5 ...");
+    if (info.sets == 1 && !against.empty()) input_error("--against is for --kind compare, not '", kind, "'");
+  }
   options.gnuplot = find_gnuplot();  // missing gnuplot fails before any file is read
 
   ReportRequest req;
   req.out_dir = out;
   req.options = options;
   req.sets.push_back(load_run_set(label_a, files));
+  // Without --kind the files say: compare with --against, else default_report_kind (reports/report.hpp).
+  if (kind.empty()) kind = against.empty() ? default_report_kind(req.sets[0]) : "compare";
+  const ReportInfo& info = find_report(kind);
   if (info.sets == 2) req.sets.push_back(load_run_set(label_b, files_against));
   const ReportResult res = write_report(kind, req);
   for (const SkippedRun& s : res.skipped) std::cerr << "demlab report: skipped " << s.path << ": " << s.reason << "\n";

@@ -4,6 +4,7 @@
 
 #include "engine/core/error.hpp"
 #include "reports/gnuplot.hpp"
+#include "reports/material.hpp"
 #include "reports/report.hpp"
 #include "reports/report_parts.hpp"
 
@@ -13,8 +14,10 @@ const std::vector<ReportInfo>& report_kinds() {
   static const std::vector<ReportInfo> rows = {
       {"run", "one run: E', nu', E, nu, peak stress, elastic limit; stress-strain, lateral strain, bonds, energies", 1,
        &report::write_run_report},
-      {"relations", "a set of runs: every run's properties, the micro-macro relations fitted, the analytic relations checked",
-       1, &report::write_relations_report},
+      {"material", "the compression and tension runs of one material (seeds may differ): E', nu', E, nu, sigma_c, sigma_t, "
+                   "sigma_c/sigma_t, elastic limits, mean +- sd; both curves on one figure", 1, &report::write_material_report},
+      {"relations", "a set of runs that varies micro parameters: every run's properties, the micro-macro relations fitted, "
+                    "the analytic relations checked", 1, &report::write_relations_report},
       {"compare", "two sets of runs side by side: properties (mean, spread, difference) and relations overlaid", 2,
        &report::write_compare_report},
       {"cutting", "one tool-cutting run (tests_lab/tool_cutting_2d.lua): cutting force, tool temperature, wear and heat against distance",
@@ -30,6 +33,20 @@ const ReportInfo& find_report(const std::string& name) {
     known += (known.empty() ? "" : ", ") + std::string(r.name);
   }
   input_error("unknown report kind '", name, "' (known: ", known, ")");
+}
+
+namespace {
+bool is_cutting(const RunRecord& r) {
+  auto test = r.text.find("test");
+  return test != r.text.end() && test->second == "cutting";
+}
+}  // namespace
+
+std::string default_report_kind(const RunSet& set) {
+  if (set.runs.size() + set.skipped.size() == 1) return !set.runs.empty() && is_cutting(set.runs[0]) ? "cutting" : "run";
+  for (const RunRecord& r : set.runs)
+    if (is_cutting(r) || !material_difference(set.runs.front(), r).empty()) return "relations";
+  return "material";
 }
 
 RunSet load_run_set(const std::string& label, const std::vector<std::string>& paths) {

@@ -62,10 +62,16 @@ struct ReportInfo {
   ReportResult (*write)(const ReportRequest&);
 };
 
-// The rows of the table: run, relations, compare, cutting.
+// The rows of the table: run, material, relations, compare, cutting.
 const std::vector<ReportInfo>& report_kinds();
 // Throws InputError listing the known kinds when the name is unknown.
 const ReportInfo& find_report(const std::string& name);
+
+// The kind for one set given without --kind: "run" for one input ("cutting"
+// for a run of the cutting protocol), "material" when the readable runs are
+// one material (reports/material.hpp: dimension, law and micro parameters at
+// the reference radius agree; seeds may differ), "relations" otherwise.
+std::string default_report_kind(const RunSet& set);
 
 // Finds the kind, checks the number of sets, finds gnuplot (ToolError when
 // absent, before anything is written), prepares the folder and runs the

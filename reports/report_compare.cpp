@@ -7,29 +7,17 @@
 #include <map>
 
 #include "engine/core/error.hpp"
+#include "reports/material.hpp"
 #include "reports/report_parts.hpp"
 
 namespace demlab::report {
 namespace {
 
-struct Stat {
-  double mean = NAN, sd = NAN;
-  std::size_t n = 0;
-};
-
-Stat stat(const std::vector<RunProperties>& runs, double (*get)(const RunProperties&)) {
-  Stat s;
-  double sum = 0, sq = 0;
-  for (const RunProperties& p : runs) {
-    const double v = get(p);
-    if (!std::isfinite(v)) continue;
-    sum += v;
-    sq += v * v;
-    ++s.n;
-  }
-  if (s.n) s.mean = sum / static_cast<double>(s.n);
-  if (s.n > 1) s.sd = std::sqrt(std::max(0.0, (sq - s.n * s.mean * s.mean) / static_cast<double>(s.n - 1)));
-  return s;
+// Mean and sample sd of a property over a set (reports/material.hpp).
+SampleStat stat(const std::vector<RunProperties>& runs, double (*get)(const RunProperties&)) {
+  std::vector<double> v;
+  for (const RunProperties& p : runs) v.push_back(get(p));
+  return sample_stat(v);
 }
 
 struct Property {
@@ -88,6 +76,7 @@ ReportResult write_compare_report(const ReportRequest& req) {
     auto it = in_b.find(a.id);
     if (it == in_b.end()) continue;
     const Relation& b = *it->second;
+    if (!a.drawn() && !b.drawn()) continue;
     shared.push_back(a.id);
     Figure f = relation_figure(relation_file_name(a.id), a, w, h);
     f.title = a.title + ": " + labels[0] + " and " + labels[1];
@@ -116,7 +105,7 @@ ReportResult write_compare_report(const ReportRequest& req) {
     s["runs"] = runs;
     nlohmann::json mean = nlohmann::json::object(), sd = nlohmann::json::object();
     for (const Property& q : kProperties) {
-      const Stat st = stat(props[k], q.get);
+      const SampleStat st = stat(props[k], q.get);
       mean[q.key] = jnum(st.mean);
       sd[q.key] = jnum(st.sd);
     }
@@ -130,10 +119,10 @@ ReportResult write_compare_report(const ReportRequest& req) {
   std::string table = "| property | " + labels[0] + " mean ± sd (n) | " + labels[1] + " mean ± sd (n) | (" + labels[1] + " − " +
                       labels[0] + ")/" + labels[0] + " |\n|---|---|---|---|\n";
   for (const Property& q : kProperties) {
-    const Stat a = stat(props[0], q.get), b = stat(props[1], q.get);
+    const SampleStat a = stat(props[0], q.get), b = stat(props[1], q.get);
     const double d = (b.mean - a.mean) / std::abs(a.mean);
     diff[q.key] = jnum(d);
-    auto show = [&](const Stat& s) {
+    auto show = [&](const SampleStat& s) {
       return (q.is_stress ? stress(s.mean) : num(s.mean)) + " ± " + (q.is_stress ? stress(s.sd) : num(s.sd)) + " (" +
              std::to_string(s.n) + ")";
     };

@@ -69,6 +69,7 @@ std::vector<RunProperties> extract_set(const RunSet& set, const ExtractOptions& 
 // The plugins (rows of the table in reports/registry.cpp).
 ReportResult write_run_report(const ReportRequest& request);
 ReportResult write_relations_report(const ReportRequest& request);
+ReportResult write_material_report(const ReportRequest& request);
 ReportResult write_compare_report(const ReportRequest& request);
 ReportResult write_cutting_report(const ReportRequest& request);
 

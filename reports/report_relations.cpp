@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "engine/core/error.hpp"
+#include "reports/material.hpp"
 #include "reports/report_parts.hpp"
 
 namespace demlab::report {
@@ -28,6 +29,9 @@ ReportResult write_relations_report(const ReportRequest& req) {
   }
   res.runs_used = props.size();
   const RelationStudy study = study_relations(props);
+  // A set of one material has no micro-macro relation to fit (the default kind gives it the material report).
+  bool varies = false;
+  for (const RunRecord* r : used) varies = varies || !material_difference(*used.front(), *r).empty();
   const int w = req.options.width, h = req.options.height;
 
   std::vector<Figure> figures;
@@ -35,13 +39,15 @@ ReportResult write_relations_report(const ReportRequest& req) {
   for (std::size_t i = 0; i < props.size(); ++i) (props[i].test == TestKind::compression ? comp : tens).push_back(used[i]);
   if (!comp.empty()) figures.push_back(curves_figure("curves_compression", "Stress–strain, compression runs", comp, {}, w, h));
   if (!tens.empty()) figures.push_back(curves_figure("curves_tension", "Stress–strain, tension runs", tens, {}, w, h));
-  for (const Relation& r : study.relations) figures.push_back(relation_figure(relation_file_name(r.id), r, w, h));
+  for (const Relation& r : study.relations)
+    if (r.drawn()) figures.push_back(relation_figure(relation_file_name(r.id), r, w, h));
   if (auto parity = parity_figure("analytic_parity", study.analytic, w, h)) figures.push_back(*parity);
   res.figures = draw_all(figures, req.out_dir, req.options.gnuplot);
 
   nlohmann::json j;
   j["kind"] = "relations";
   j["label"] = set.label;
+  j["varies_micro_parameters"] = varies;
   j["sign_convention"] = "tension positive; sigma_c and sigma_t are magnitudes";
   j["conventions"] = {{"E_nu", "true constants: plane-strain converted in 2D, measured directly in 3D"},
                       {"K_n", "knc for compression runs, knt for tension runs"},
@@ -65,7 +71,12 @@ ReportResult write_relations_report(const ReportRequest& req) {
             "\n- K_n is K_nc for compression runs and K_nt for tension runs; groups ",
             study.dim == 2 ? "E/K_n and σ R/R_n" : "E R/K_n and σ R²/R_n (3D: one more factor of the mean radius R)",
             "\n- each relation is fitted over all runs of its test as given: a relation is only meaningful when the "
-            "other groups are held fixed across the set\n- sign convention: tension positive; strengths are magnitudes\n\n");
+            "other groups are held fixed across the set\n- a relation with fewer than ", kMinFitPoints,
+            " points is neither fitted nor drawn\n- sign convention: tension positive; strengths are magnitudes\n\n");
+  if (!varies)
+    md += "**No micro parameter varies over this set** (one law, one set of micro parameters at the reference radius): "
+          "there is no micro–macro relation to fit. `demlab report --kind material` summarises such a set as one "
+          "material.\n\n";
   md += md_skipped(res.skipped);
   md += "## Runs\n\n" + md_runs_table(props) + "\n";
   md += "## Fitted relations\n\n" + md_fits_table(study.relations) + "\n";

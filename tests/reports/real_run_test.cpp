@@ -52,7 +52,9 @@ TEST(RealRuns, ReportIsPhysical) {
   req.options.width = 800;
   req.options.height = 560;
   req.sets.push_back(load_run_set("real", paths));
-  const ReportResult res = write_report(paths.size() == 1 ? "run" : "relations", req);
+  // A compression and a tension run of one material: the material report (the kind `demlab report` picks).
+  const std::string kind = default_report_kind(req.sets[0]);
+  const ReportResult res = write_report(kind, req);
   EXPECT_EQ(res.runs_used, paths.size());
   EXPECT_FALSE(res.figures.empty());
   EXPECT_TRUE(res.skipped.empty()) << res.skipped.front().path << ": " << res.skipped.front().reason;

@@ -175,7 +175,7 @@ TEST(ReportKinds, UnknownKindListsTheKnownOnes) {
     find_report("nope");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("known: run, relations, compare"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("known: run, material, relations, compare"), std::string::npos) << e.what();
   }
   ReportRequest req;
   req.out_dir = "/tmp/unused";
