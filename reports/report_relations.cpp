@@ -1,6 +1,8 @@
-// The `relations` report: a set of runs (a sweep, a study, a folder of run
-// files), every run's macro properties, the micro–macro relations fitted
-// over them and the monograph's analytic relations held against them.
+// The `relations` report: a set of runs that varies micro parameters (a
+// sweep, a study, a folder of run files), every run's macro properties, the
+// micro–macro relations fitted over them and the monograph's analytic
+// relations held against them, flagged beyond their stated validity. A set of
+// one material has nothing to fit: it is the `material` report's.
 #include <algorithm>
 #include <filesystem>
 
