@@ -43,8 +43,11 @@ void print_summary(const CalibrationResult& res) {
     std::cerr << "  " << r.key << ": target " << r.target << ", achieved " << r.mean << " ± " << r.sd
               << (r.within ? "  (within tolerance)" : "  (MISSED)") << "\n";
   for (const auto& msg : res.messages) std::cerr << "  note: " << msg << "\n";
-  std::cerr << "calibration: " << res.virtual_tests << " virtual tests in " << res.seconds << " s\n";
-  std::cerr << "calibrated material: " << res.material_path << "\n";
+  std::cerr << "calibration: " << res.virtual_tests << " virtual tests in " << res.seconds << " s; chosen: iteration "
+            << res.chosen_iteration << " of " << res.steps.size() << "\n";
+  std::cerr << (res.iterated ? "calibrated material: " : "first guess (not calibrated): ") << res.material_path << " ("
+            << res.uncalibrated << ")\n";
+  for (const auto& w : res.warnings) std::cerr << "demlab calibrate: warning: " << w << "\n";
   std::cout << (fs::path(res.report_dir) / "index.md").string() << "\n";
 }
 

@@ -63,15 +63,15 @@ struct Secant {
   }
 };
 
+// The virtual tests through `demlab run`: the compression and tension runs
+// of one parameter set on every packing seed, all at once (o.jobs at a
+// time), one Macro per seed, a progress line per finished run.
 struct Runner {
   const MaterialFile& material;
   const CalibrationOptions& o;
   std::string dir;
-  int tests = 0;
 
-  // The compression and tension runs of one parameter set on every packing
-  // seed, all at once (o.jobs at a time); one Macro per seed.
-  std::vector<Macro> run(const LawParams& params, const std::string& tag) {
+  std::vector<Macro> operator()(const LawParams& params, const std::string& tag) const {
     MaterialFile m = material;
     m.name = material.name + "_" + tag;
     (o.dim == 3 ? m.params_3d : m.params) = params;
@@ -79,15 +79,18 @@ struct Runner {
     write_material_file(mat, m);
     std::vector<Macro> out(o.seeds);
     std::vector<Job> jobs;
+    std::vector<std::string> what;  // "seed 2 tension", for the progress lines
     const std::string exe = o.demlab_exe.empty() ? self_executable() : o.demlab_exe;
     for (int s = 0; s < o.seeds; ++s) {
-      const std::string stem = (fs::path(dir) / "runs" / (tag + "_seed" + std::to_string(o.seed + s))).string();
+      const std::string seed = std::to_string(o.seed + s);
+      const std::string stem = (fs::path(dir) / "runs" / (tag + "_seed" + seed)).string();
       out[s].compression_run = stem + "_compression.h5";
       out[s].tension_run = stem + "_tension.h5";
       for (const std::string* run : {&out[s].compression_run, &out[s].tension_run}) {
         Job j;
-        const std::string& protocol = run == &out[s].compression_run ? o.compression_protocol : o.tension_protocol;
-        j.argv = {exe, "run", protocol, "--material", mat, "--seed", std::to_string(o.seed + s), "--out", *run};
+        const bool compression = run == &out[s].compression_run;
+        const std::string& protocol = compression ? o.compression_protocol : o.tension_protocol;
+        j.argv = {exe, "run", protocol, "--material", mat, "--seed", seed, "--out", *run};
         for (const auto& [k, v] : o.set) {
           j.argv.push_back("--set");
           j.argv.push_back(k + "=" + v);
@@ -95,10 +98,19 @@ struct Runner {
         j.log_path = *run + ".log";
         j.lock_path = *run + ".lock";
         jobs.push_back(j);
+        what.push_back("seed " + seed + (compression ? " compression" : " tension"));
       }
     }
-    const auto results = run_jobs(jobs, std::max(1, o.jobs));
-    tests += static_cast<int>(jobs.size());
+    const auto start = std::chrono::steady_clock::now();
+    int done = 0;
+    const auto results = run_jobs(jobs, std::max(1, o.jobs), [&](const JobResult& r) {
+      ++done;
+      if (o.quiet) return;
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::cerr << iteration_progress(done, static_cast<int>(jobs.size()),
+                                      what[r.index] + (r.exit_code == 0 ? "" : " FAILED"), r.seconds, elapsed)
+                << "\n";
+    });
     for (int s = 0; s < o.seeds; ++s) collect(out[s], results, jobs, 2 * s);
     return out;
   }
@@ -180,18 +192,34 @@ void name_unreached(CalibrationResult& res, const MacroTargets& t, const Calibra
   }
 }
 
+std::string report_dir_of(const MaterialFile& material, const CalibrationOptions& o) {
+  return o.out_dir.empty() ? material.name + "_calibration_" + std::to_string(o.dim) + "d" : o.out_dir;
+}
+
+// Two parameter sets the same to this relative precision give the same
+// virtual tests (a seed's packing depends on the seed and the targets only).
+constexpr double kSameParams = 1e-3;
+
+bool same_params(const LawParams& a, const LawParams& b) {
+  if (a.size() != b.size()) return false;
+  for (const auto& [k, v] : a) {
+    const auto it = b.find(k);
+    if (it == b.end() || std::abs(it->second - v) > kSameParams * std::max(std::abs(v), std::abs(it->second))) return false;
+  }
+  return true;
+}
+
 // One calibration, its stages in the order they run: first_guess (the
 // parameters to start from and the secant priors), iterate (the similarity
-// and secant steps until the targets are met or the budget is spent),
+// and secant steps until no target can improve or the budget is spent),
 // choose (the best iterate) and report (its statistics over the seeds and
 // the calibrated material file). The state the stages share lives here.
 class Calibration {
  public:
-  Calibration(const MaterialFile& material, const CalibrationOptions& o)
+  Calibration(const MaterialFile& material, const CalibrationOptions& o, const VirtualTests& tests)
       : material_(material), o_(o), t_(material.macro), dimtag_(std::to_string(o.dim) + "d"),
-        n_(calibration_names(material.law)), start_(std::chrono::steady_clock::now()) {
-    res_.report_dir = o.out_dir.empty() ? material.name + "_calibration_" + dimtag_ : o.out_dir;
-    runner_.dir = res_.report_dir;
+        n_(calibration_names(material.law)), start_(std::chrono::steady_clock::now()), tests_(tests) {
+    res_.report_dir = report_dir_of(material, o);
     has_Et_ = std::isfinite(t_.E_tension) && t_.E_tension > 0;
   }
 
@@ -264,17 +292,30 @@ class Calibration {
         std::to_string(o_.seeds) + " packing seed(s), their mean matched");
     say(" it      knc        kt/knc   rt/rn    rn          E [Pa]      nu      sigma_c     sigma_t    tests");
     const int per_iteration = 2 * o_.seeds;
-    for (int it = 0; runner_.tests + per_iteration <= o_.max_tests; ++it)
-      if (!step(it)) break;
-    const bool reachable_met = !res_.steps.empty() && within(res_.steps.back().measured);
-    if (!reachable_met && !failed_)
+    bool stopped = false;
+    for (int it = 0; tests_run_ + per_iteration <= o_.max_tests; ++it)
+      if (!step(it)) {
+        stopped = true;
+        break;
+      }
+    // Stopped by a rule (met, out of reach, noise) the first guess is an
+    // answer; stopped by the budget after it alone, it is only a guess.
+    res_.iterated = res_.steps.size() > 1 || stopped;
+    if (!res_.iterated)
+      res_.warnings.push_back("the budget of " + std::to_string(o_.max_tests) +
+                              " virtual tests allowed no iteration: only the first guess was measured (" +
+                              std::to_string(per_iteration) + " tests), and the file written holds the first guess, "
+                              "not calibrated parameters; each iteration costs " + std::to_string(per_iteration) +
+                              " tests (2 per seed): give --max-tests " + std::to_string(2 * per_iteration) + " or more");
+    else if (!stopped && !failed_)
       res_.messages.push_back("the budget of " + std::to_string(o_.max_tests) + " virtual tests was spent before every " +
                               (nu_frozen_ || ratio_frozen_ ? "reachable " : "") + "target was within tolerance");
   }
 
   // One iteration: the virtual tests of p_, then the next p_. false: stop.
   bool step(int it) {
-    CalibrationStep step{it, p_, {}, runner_.run(p_, "it" + std::to_string(it))};
+    CalibrationStep step{it, p_, {}, tests_(p_, "it" + std::to_string(it))};
+    tests_run_ += 2 * o_.seeds;
     step.measured = mean_of(step.seeds);
     const Macro& m = step.measured;
     res_.steps.push_back(step);
@@ -282,7 +323,7 @@ class Calibration {
     char line[256];
     std::snprintf(line, sizeof line, "%3d  %10.4g  %7.4f  %7.4f  %10.4g  %10.4g  %6.4f  %10.4g  %10.4g  %3d", it,
                   p_.at(n_.knc), kt_knc, rt_rn, p_.at(n_.rn), m.E, m.nu, m.sigma_c, m.sigma_t,
-                  runner_.tests);
+                  tests_run_);
     say(line);
     if (!m.ok) {
       failed_ = true;
@@ -295,8 +336,56 @@ class Calibration {
       res_.converged = !nu_frozen_ && !ratio_frozen_;
       return false;
     }
+    if (const std::string why = within_noise(step); !why.empty()) {
+      res_.messages.push_back("stopped after iteration " + std::to_string(it) + ": " + why);
+      return false;
+    }
     next_parameters(step, std::log(kt_knc), std::log(rt_rn));
+    if (within(m)) return false;  // the step found the last missed target out of reach: the rest is met here
+    for (const CalibrationStep& done : res_.steps)
+      if (same_params(done.params, p_)) {
+        res_.messages.push_back("stopped after iteration " + std::to_string(it) + ": the next step would repeat iteration " +
+                                std::to_string(done.iteration) + " (every parameter within " + fmt(100 * kSameParams) +
+                                " %), whose tests are already measured");
+        return false;
+      }
     return true;
+  }
+
+  // The misses of a measured iterate, each against the standard error of
+  // its mean over the seeds (sd/sqrt(seeds), the seeds' own noise): "" when
+  // some target still in reach misses by more, else why no step can tell a
+  // better parameter set from the packings' scatter. Needs 2 seeds or more.
+  std::string within_noise(const CalibrationStep& step) const {
+    if (step.seeds.size() < 2) return "";
+    struct Miss {
+      const char* key;
+      double Macro::*value;
+      double target;
+      bool relative, frozen, used;
+      double tol;
+    };
+    const Miss targets[] = {{"E", &Macro::E, t_.E, true, false, true, o_.tol_E},
+                            {"nu", &Macro::nu, t_.nu, false, nu_frozen_, true, o_.tol_nu},
+                            {"sigma_c", &Macro::sigma_c, t_.sigma_c, true, ratio_frozen_, true, o_.tol_sigma},
+                            {"sigma_t", &Macro::sigma_t, t_.sigma_t, true, false, true, o_.tol_sigma},
+                            {"E_tension", &Macro::E_tension, t_.E_tension, true, false, has_Et_, o_.tol_E}};
+    std::string misses;
+    for (const Miss& k : targets) {
+      if (!k.used || k.frozen) continue;
+      double mean = 0, var = 0;
+      const double n = static_cast<double>(step.seeds.size());
+      for (const Macro& s : step.seeds) mean += s.*k.value / n;
+      for (const Macro& s : step.seeds) var += (s.*k.value - mean) * (s.*k.value - mean) / (n - 1);
+      const double scale = k.relative ? k.target : 1.0;
+      const double miss = std::abs(mean - k.target) / scale, noise = std::sqrt(var / n) / scale;
+      if (miss <= k.tol) continue;
+      if (miss > noise) return "";
+      misses += std::string(misses.empty() ? "" : ", ") + k.key + " misses by " + fmt(miss, 3) +
+                (k.relative ? " (relative)" : "") + ", inside the standard error " + fmt(noise, 3) + " of its mean";
+    }
+    return misses.empty() ? "" : "every remaining miss is inside the seeds' noise (" + misses + "): a step from here would "
+                                 "fit these packings, not the material; more --seeds narrow the noise";
   }
 
   // The similarity steps, exact for E and the strengths' scale, and the
@@ -377,10 +466,11 @@ class Calibration {
         best = &s;
       }
     }
-    res_.virtual_tests = runner_.tests;
+    res_.virtual_tests = tests_run_;
     if (!best)
       simulation_error("calibration of '", material_.name, "': no virtual test gave a result; ",
                        res_.messages.empty() ? "" : res_.messages.back());
+    res_.chosen_iteration = best->iteration;
     return *best;
   }
 
@@ -410,15 +500,35 @@ class Calibration {
     res_.calibrated = material_;
     res_.calibrated.name = material_.name + "_calibrated_" + dimtag_;
     (o_.dim == 3 ? res_.calibrated.params_3d : res_.calibrated.params) = final_params;
+    leave_out_other_dimension();
     std::ostringstream notes;
-    notes << "calibrated by demlab " << kVersion << " (" << kGitRevision << ") in " << dimtag_ << " with "
-          << runner_.tests << " virtual tests; packing seeds " << o_.seed << ".." << o_.seed + o_.seeds - 1
-          << "; achieved";
-    for (const auto& r : res_.targets) notes << " " << r.key << " = " << fmt(r.mean) << " ± " << fmt(r.sd, 2);
+    if (!res_.iterated) notes << "NOT CALIBRATED: the first guess, measured once (" << res_.warnings.front() << "); ";
+    notes << (res_.iterated ? "calibrated" : "measured") << " by demlab " << kVersion << " (" << kGitRevision << ") in "
+          << dimtag_ << " with " << tests_run_ << " virtual tests; iteration " << best.iteration << " of "
+          << res_.steps.size() << "; packing seeds " << o_.seed << ".." << o_.seed + o_.seeds - 1 << "; achieved";
+    for (const auto& r : res_.targets)
+      notes << " " << r.key << " = " << fmt(r.mean) << " ± " << fmt(r.sd, 2) << (r.within ? "" : " (missed)");
+    notes << "; " << res_.uncalibrated;
     res_.calibrated.notes = notes.str();
     res_.material_path = (fs::path(res_.report_dir) / (res_.calibrated.name + ".json")).string();
     write_material_file(res_.material_path, res_.calibrated);
     res_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+  // The calibrated file holds what was calibrated: a 2D calibration leaves
+  // the material's params_3d out (a first guess is no result); the 2D
+  // params a 3D calibration cannot leave out (every material file has
+  // them), so its notes say they were copied, not calibrated.
+  void leave_out_other_dimension() {
+    const std::string from = material_.file.empty() ? "the input material" : material_.file;
+    if (o_.dim == 2) {
+      res_.uncalibrated = res_.calibrated.params_3d.empty()
+                              ? "no params_3d"
+                              : "params_3d left out: not calibrated (the 3D first guess stays in " + from + ")";
+      res_.calibrated.params_3d.clear();
+    } else {
+      res_.uncalibrated = "params (2D) copied from " + from + ", not calibrated";
+    }
   }
 
   const MaterialFile& material_;
@@ -428,7 +538,8 @@ class Calibration {
   const CalibrationNames n_;  // the law's names of the parameters calibration steps
   const std::chrono::steady_clock::time_point start_;
   CalibrationResult res_;
-  Runner runner_{material_, o_, {}};  // its folder is set with res_.report_dir
+  const VirtualTests& tests_;
+  int tests_run_ = 0;
   LawParams p_;
   bool model_extended_ = false;
   double knc_knt_ = 1.0;
@@ -482,7 +593,23 @@ CalibrationOptions check_calibration(const MaterialFile& material, const Calibra
 
 CalibrationResult calibrate(const MaterialFile& material, const CalibrationOptions& options) {
   const CalibrationOptions o = check_calibration(material, options);
-  return Calibration(material, o).run();
+  const VirtualTests runs = Runner{material, o, report_dir_of(material, o)};
+  return Calibration(material, o, runs).run();
+}
+
+CalibrationResult calibrate(const MaterialFile& material, const CalibrationOptions& options, const VirtualTests& tests) {
+  const CalibrationOptions o = check_calibration(material, options);
+  return Calibration(material, o, tests).run();
+}
+
+std::string iteration_progress(int done, int total, const std::string& what, double seconds, double elapsed) {
+  std::string line = "     [" + std::to_string(done) + "/" + std::to_string(total) + "] " + what + " done in " +
+                     format_g(seconds, 3) + " s";
+  if (done > 0 && done < total) {
+    const double eta = elapsed / done * (total - done);
+    line += ", ETA " + (eta < 100 ? format_g(std::round(eta), 3) + " s" : format_g(std::round(eta / 60), 3) + " min");
+  }
+  return line;
 }
 
 }  // namespace demlab

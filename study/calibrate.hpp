@@ -11,10 +11,14 @@
 //   - rescales R_n by σt_target/σt (R_T follows R_T/R_n),
 //   - takes one secant step on log(K_T/K_nc) for ν (ν falls as K_T/K_nc grows,
 //     eq. 105–107), and one on log(R_T/R_n) for log(σc/σt),
-// each step clamped to a factor of 4, until all targets are within
-// tolerance or the virtual-test budget is spent. The final parameters are
-// then tested on several packing seeds and reported with mean and spread.
+// each step clamped to a factor of 2, until no target can improve (the
+// stop rules of stop_reason() in study/calibrate.cpp: every target in reach
+// met, the next step repeating a measured iterate, every miss inside the
+// seeds' noise) or the virtual-test budget is spent. Every iteration is
+// measured on several packing seeds; the best iteration is chosen and
+// reported with the mean and spread over its seeds.
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -75,7 +79,11 @@ struct CalibrationResult {
   int virtual_tests = 0;
   double seconds = 0;
   bool converged = false;                // the iteration met every tolerance
-  std::vector<std::string> messages;     // unreachable targets, budget spent, …
+  int chosen_iteration = -1;             // the iteration whose parameters were written
+  bool iterated = false;                 // a step was taken from the first guess, or the first guess met the targets
+  std::vector<std::string> messages;     // unreachable targets, budget spent, why the search stopped, …
+  std::vector<std::string> warnings;     // what makes the calibrated file less than it says (a budget that allowed no iteration)
+  std::string uncalibrated;              // the parameters of the other dimension: how the calibrated file treats them
   std::string material_path, report_dir;
   std::string first_guess;               // where the first parameters came from (a relation table or the material)
   std::string model, model_reason;       // the law's form calibrated (plain or extended) and why
@@ -91,6 +99,17 @@ CalibrationOptions check_calibration(const MaterialFile& material, const Calibra
 // check_calibration, then the first guess, the iteration, the choice of the
 // best iterate and the calibrated material file (study/calibrate.cpp).
 CalibrationResult calibrate(const MaterialFile& material, const CalibrationOptions& options);
+
+// The virtual tests of one parameter set: one Macro per packing seed, in
+// seed order. calibrate() runs `demlab run` on the two protocols; a test of
+// the search logic passes a model of the material instead.
+using VirtualTests = std::function<std::vector<Macro>(const LawParams& params, const std::string& tag)>;
+CalibrationResult calibrate(const MaterialFile& material, const CalibrationOptions& options, const VirtualTests& tests);
+
+// "  [3/6] seed 2 tension done in 12 s, ETA 25 s": the progress line of one
+// finished virtual test inside an iteration; the ETA is the iteration's
+// elapsed time per finished test times the tests still to finish.
+std::string iteration_progress(int done, int total, const std::string& what, double seconds, double elapsed);
 
 // Writes index.md, summary.json and the figures of a calibration into result.report_dir.
 void write_calibration_report(const CalibrationResult& result, const MaterialFile& material,

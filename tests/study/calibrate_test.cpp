@@ -7,6 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "engine/io/run_file.hpp"
@@ -100,6 +101,15 @@ TEST(Calibrate, RecoversASyntheticTarget) {
     EXPECT_TRUE(r.within) << r.key << ": target " << r.target << ", achieved " << r.mean << " (error " << r.error << ")";
   EXPECT_TRUE(res.converged);
   EXPECT_LE(res.virtual_tests, 20);
+  // It stops at the first iteration that meets every target, and chooses it.
+  for (size_t k = 0; k + 1 < res.steps.size(); ++k) {
+    const Macro& m = res.steps[k].measured;
+    const bool met = std::abs(m.E / target.macro.E - 1) <= o.tol_E && std::abs(m.nu - target.macro.nu) <= o.tol_nu &&
+                     std::abs(m.sigma_c / target.macro.sigma_c - 1) <= o.tol_sigma &&
+                     std::abs(m.sigma_t / target.macro.sigma_t - 1) <= o.tol_sigma;
+    EXPECT_FALSE(met) << "iteration " << k << " met every target, yet the search went on";
+  }
+  EXPECT_EQ(res.chosen_iteration, res.steps.back().iteration);
   // The material file it wrote, run again here by the test itself, must
   // reproduce the targets: the claim checked end to end, not through
   // calibrate's own bookkeeping. (The parameters need not be the truth's:

@@ -1,0 +1,225 @@
+// The calibrator's search logic against a model of the material instead of
+// virtual tests (calibrate() with a VirtualTests function): closed forms
+// for E, ν, σc and σt in the micro parameters, with a known scatter over
+// the packing seeds. Each test states the rule it checks and works its
+// expectation out from the model, not from the calibrator:
+//   - the search stops at the first iteration that meets every target, and
+//     that iteration is the one chosen and written;
+//   - a target found out of reach does not cost one more iteration when
+//     the rest is already met;
+//   - misses inside the seeds' noise stop the search;
+//   - a budget that allows no iteration warns and says the file is a first guess;
+//   - the calibrated file leaves out (2D) or marks (3D) the other dimension.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <unistd.h>
+
+#include "materials/material_file.hpp"
+#include "study/calibrate.hpp"
+
+namespace demlab {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+// The model: E ∝ K_nc at a fixed K_T/K_nc (the stiffness similarity),
+// ν = 1/(a1 + a2 K_T/K_nc) (the hyperbola of eq. 107), σt ∝ R_n (the
+// strength similarity), σc/σt rising with R_T/R_n. nu_offset shifts ν
+// (a model whose ν the parameters cannot reach); seed_scatter[k] is added
+// to seed k's ν and multiplies its E (1 + scatter), so their mean over the
+// seeds is the model's own value.
+struct Model {
+  double nu_offset = 0.0;
+  std::vector<double> seed_scatter = {0.0};
+  int calls = 0;
+
+  static double E(const LawParams& p) { return 0.5 * p.at("knc") * (1 + p.at("kt") / p.at("knc")); }
+  static double nu(const LawParams& p) { return 1.0 / (2.5 + 6.0 * p.at("kt") / p.at("knc")); }
+  static double sigma_t(const LawParams& p) { return 300.0 * p.at("rn"); }
+  static double sigma_c(const LawParams& p) { return sigma_t(p) * (1.5 + 2.0 * std::sqrt(p.at("rt") / p.at("rn"))); }
+
+  std::vector<Macro> operator()(const LawParams& p, const std::string&) {
+    ++calls;
+    std::vector<Macro> out;
+    for (double s : seed_scatter) {
+      Macro m;
+      m.E = E(p) * (1 + s);
+      m.nu = nu(p) + nu_offset + s;
+      m.sigma_c = sigma_c(p);
+      m.sigma_t = sigma_t(p);
+      m.E_tension = m.E;
+      m.ok = true;
+      out.push_back(m);
+    }
+    return out;
+  }
+};
+
+// The truth: K_T/K_nc = 0.25, R_T/R_n = 1, hence E = 3.75e10, ν = 0.25,
+// σt = 9e6, σc = 9e6 × 3.5 = 3.15e7.
+const LawParams kTruth = {{"knc", 6e10}, {"knt", 6e10}, {"kt", 1.5e10}, {"rn", 3e4}, {"rt", 3e4}, {"mu", 0.5}, {"xi", 0.1}};
+
+MaterialFile material_with_targets(const LawParams& start) {
+  MaterialFile m = default_material();
+  m.name = "model";
+  m.file = "model.json";
+  m.params = start;
+  m.params_3d = start;
+  m.macro = {3.75e10, 0.25, 3.15e7, 9e6, NAN};
+  return m;
+}
+
+CalibrationOptions options(const std::string& name, int seeds) {
+  CalibrationOptions o;
+  o.out_dir = (fs::temp_directory_path() / ("demlab_search_" + std::to_string(::getpid())) / name).string();
+  o.seeds = seeds;
+  o.quiet = true;
+  o.relation_table = "";
+  o.extension = ExtensionMode::off;
+  return o;
+}
+
+// Every target within its tolerance, worked out here from the options.
+bool meets(const Macro& m, const MacroTargets& t, const CalibrationOptions& o) {
+  return std::abs(m.E / t.E - 1) <= o.tol_E && std::abs(m.nu - t.nu) <= o.tol_nu &&
+         std::abs(m.sigma_c / t.sigma_c - 1) <= o.tol_sigma && std::abs(m.sigma_t / t.sigma_t - 1) <= o.tol_sigma;
+}
+
+TEST(CalibrateSearch, StopsAtTheFirstIterationThatMeetsEveryTargetAndChoosesIt) {
+  LawParams start = kTruth;  // off by a factor of 2 in every group
+  start["knc"] = start["knt"] = 1.2e11;
+  start["kt"] = 0.5 * 1.2e11;
+  start["rn"] = 1.5e4;
+  start["rt"] = 3e4;
+  const MaterialFile m = material_with_targets(start);
+  const CalibrationOptions o = options("converge", 1);
+  Model model;
+  const CalibrationResult res = calibrate(m, o, std::ref(model));
+  ASSERT_GE(res.steps.size(), 2u);
+  for (size_t k = 0; k + 1 < res.steps.size(); ++k)
+    EXPECT_FALSE(meets(res.steps[k].measured, m.macro, o)) << "iteration " << k << " met every target, yet the search went on";
+  EXPECT_TRUE(meets(res.steps.back().measured, m.macro, o));
+  EXPECT_TRUE(res.converged);
+  EXPECT_EQ(model.calls, static_cast<int>(res.steps.size()));
+  EXPECT_EQ(res.chosen_iteration, res.steps.back().iteration);
+  EXPECT_TRUE(res.warnings.empty());
+  // The file written reproduces the targets by the model itself.
+  const MaterialFile back = read_material_file(res.material_path);
+  Macro again = Model{}(back.params, "check").front();
+  EXPECT_TRUE(meets(again, m.macro, o));
+}
+
+// ν = −0.1 is beyond the model's reach (ν > 1/(2.5 + 6 × 10) = 0.016 at
+// the bound K_T/K_nc = 10), and K_T/K_nc starts at that bound, so the first
+// step finds ν out of reach; E (2 % off, inside its 3 %), σc and σt are
+// met at the start. Nothing is left to improve after iteration 0: one
+// iteration, not a second one to measure the rest again.
+TEST(CalibrateSearch, ATargetFoundOutOfReachCostsNoExtraIterationWhenTheRestIsMet) {
+  LawParams start = kTruth;
+  start["kt"] = 10 * start["knc"];
+  MaterialFile m = material_with_targets(start);
+  m.macro.E = 1.02 * Model::E(start);
+  m.macro.nu = -0.1;
+  const CalibrationOptions o = options("unreachable", 1);
+  Model model;
+  const CalibrationResult res = calibrate(m, o, std::ref(model));
+  EXPECT_EQ(res.steps.size(), 1u);
+  EXPECT_EQ(model.calls, 1);
+  EXPECT_FALSE(res.converged);
+  std::string all;
+  for (const auto& s : res.messages) all += s + "\n";
+  EXPECT_THAT(all, HasSubstr("target nu = -0.1 is outside what the model reaches"));
+  EXPECT_THAT(all, ::testing::Not(HasSubstr("budget")));
+}
+
+// Three seeds whose ν scatter by ±0.06 (sd 0.06, standard error of the
+// mean 0.06/√3 = 0.035): with the model's ν 0.03 above the target the miss
+// exceeds the tolerance 0.02 but not the noise, E, σc and σt are met: the
+// search stops after iteration 0 instead of chasing the scatter.
+TEST(CalibrateSearch, MissesInsideTheSeedsNoiseStopTheSearch) {
+  MaterialFile m = material_with_targets(kTruth);
+  CalibrationOptions o = options("noise", 3);
+  Model model;
+  model.nu_offset = 0.03;
+  model.seed_scatter = {0.06, 0.0, -0.06};
+  // E's scatter is ±6 % too (sd 6 %, standard error 3.5 %), its mean exact.
+  const CalibrationResult res = calibrate(m, o, std::ref(model));
+  EXPECT_EQ(res.steps.size(), 1u);
+  std::string all;
+  for (const auto& s : res.messages) all += s + "\n";
+  EXPECT_THAT(all, HasSubstr("inside the seeds' noise"));
+  EXPECT_THAT(all, HasSubstr("nu misses by 0.03"));
+  EXPECT_TRUE(res.iterated);
+  EXPECT_TRUE(res.warnings.empty());
+
+  // The same miss with 0.01 of scatter (standard error 0.006) is signal: the search steps on.
+  Model quiet_model = model;
+  quiet_model.seed_scatter = {0.01, 0.0, -0.01};
+  o.out_dir += "_quiet";
+  o.max_tests = 12;
+  const CalibrationResult stepped = calibrate(m, o, std::ref(quiet_model));
+  EXPECT_EQ(stepped.steps.size(), 2u);
+}
+
+// A budget of 2 × seeds measures the first guess and allows no step.
+TEST(CalibrateSearch, ABudgetThatAllowsNoIterationWarnsAndSaysTheFileIsAFirstGuess) {
+  LawParams start = kTruth;
+  start["knc"] = start["knt"] = 1.2e11;
+  start["kt"] = 0.5 * 1.2e11;
+  const MaterialFile m = material_with_targets(start);
+  CalibrationOptions o = options("budget", 1);
+  o.max_tests = 2;
+  Model model;
+  const CalibrationResult res = calibrate(m, o, std::ref(model));
+  EXPECT_EQ(res.steps.size(), 1u);
+  EXPECT_FALSE(res.iterated);
+  ASSERT_EQ(res.warnings.size(), 1u);
+  EXPECT_THAT(res.warnings[0], HasSubstr("allowed no iteration"));
+  EXPECT_THAT(res.warnings[0], HasSubstr("--max-tests 4"));
+  const MaterialFile back = read_material_file(res.material_path);
+  EXPECT_THAT(back.notes, ::testing::StartsWith("NOT CALIBRATED"));
+  for (const char* k : {"knc", "knt", "kt", "rn", "rt"}) EXPECT_EQ(back.params.at(k), start.at(k)) << k;
+
+  // The same budget on a first guess that meets the targets: nothing to warn about.
+  const MaterialFile right = material_with_targets(kTruth);
+  o.out_dir += "_met";
+  const CalibrationResult met = calibrate(right, o, std::ref(model));
+  EXPECT_TRUE(met.converged);
+  EXPECT_TRUE(met.iterated);
+  EXPECT_TRUE(met.warnings.empty());
+  EXPECT_THAT(read_material_file(met.material_path).notes, ::testing::StartsWith("calibrated by demlab"));
+}
+
+TEST(CalibrateSearch, TheCalibratedFileLeavesOutOrMarksTheDimensionNotCalibrated) {
+  MaterialFile m = material_with_targets(kTruth);
+  m.params_3d["knc"] = 4.2e8;  // a distinct 3D first guess
+  Model model;
+  const CalibrationResult two = calibrate(m, options("dim2", 1), std::ref(model));
+  const MaterialFile back2 = read_material_file(two.material_path);
+  EXPECT_TRUE(back2.params_3d.empty());
+  EXPECT_THAT(back2.notes, HasSubstr("params_3d left out: not calibrated"));
+
+  CalibrationOptions o3 = options("dim3", 1);
+  o3.dim = 3;
+  m.params_3d = kTruth;
+  const CalibrationResult three = calibrate(m, o3, std::ref(model));
+  const MaterialFile back3 = read_material_file(three.material_path);
+  EXPECT_EQ(back3.params, m.params);
+  EXPECT_THAT(back3.notes, HasSubstr("params (2D) copied from model.json, not calibrated"));
+}
+
+TEST(CalibrateSearch, ProgressInsideAnIterationCountsRunsAndEstimatesTheRest) {
+  // 3 of 6 runs done in 30 s: 10 s a run, 3 to go, ETA 30 s.
+  EXPECT_EQ(iteration_progress(3, 6, "seed 2 compression", 11.2, 30.0),
+            "     [3/6] seed 2 compression done in 11.2 s, ETA 30 s");
+  // 1 of 6 in 40 s: 5 to go, 200 s = 3 min.
+  EXPECT_THAT(iteration_progress(1, 6, "seed 1 tension", 40.0, 40.0), HasSubstr("[1/6] seed 1 tension done in 40 s, ETA 3 min"));
+  EXPECT_THAT(iteration_progress(6, 6, "seed 3 tension", 9.0, 60.0), ::testing::Not(HasSubstr("ETA")));
+}
+
+}  // namespace
+}  // namespace demlab
