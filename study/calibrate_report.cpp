@@ -1,7 +1,9 @@
 // The calibration report: index.md (targets, achieved mean ± spread, the
-// iteration table, the figures), summary.json under stable keys, and two
-// figures: the final stress–strain curves against the targets, and the
-// error of each target over the iterations.
+// chosen iteration, the iteration table, the figures), summary.json under
+// stable keys, and three figures: the chosen iteration's compression and
+// tension curves, each against its targets with their tolerance bands, and
+// the error of each target over the iterations in units of its tolerance.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -24,6 +26,46 @@ namespace fs = std::filesystem;
 
 std::string g4(double v) { return format_g(v, 4); }
 
+// One look per target, the same in every figure: the target's line, its
+// band and its convergence curve share a colour; the lines differ in dash too.
+struct TargetLook {
+  const char* key;
+  const char* label;   // as the figures write it
+  const char* colour;  // gnuplot rgb
+  int dash;            // gnuplot dt
+  double Macro::*value;
+};
+const TargetLook kLooks[] = {{"E", "E", "#1b7837", 3, &Macro::E},
+                             {"nu", "ν", "#762a83", 5, &Macro::nu},
+                             {"sigma_c", "σ_c", "#b2182b", 2, &Macro::sigma_c},
+                             {"sigma_t", "σ_t", "#2166ac", 4, &Macro::sigma_t},
+                             {"E_tension", "E in tension", "#8c510a", 6, &Macro::E_tension}};
+
+const TargetLook& look_of(const std::string& key) {
+  for (const TargetLook& l : kLooks)
+    if (key == l.key) return l;
+  simulation_error("calibration report: no figure style for target '", key, "'");
+}
+
+std::string line_style(const TargetLook& l) {
+  return "lines lw 2 dt " + std::to_string(l.dash) + " lc rgb '" + l.colour + "'";
+}
+std::string band_style(const TargetLook& l) {
+  return std::string("filledcurves closed fs transparent solid 0.18 noborder lc rgb '") + l.colour + "'";
+}
+bool relative(const TargetResult& r) { return r.key != "nu"; }
+
+// A closed polygon, drawn filled: the band of a tolerance.
+PlotSeries polygon(const std::string& title, std::vector<double> x, std::vector<double> y, const std::string& style) {
+  x.push_back(x.front());
+  y.push_back(y.front());
+  return {title, std::move(x), std::move(y), style};
+}
+
+std::string tolerance_text(const TargetResult& r) {
+  return relative(r) ? "± " + g4(100 * r.tolerance) + " %" : "± " + g4(r.tolerance);
+}
+
 // |σ| against |ε| of a run, in MPa and per cent, or empty if unreadable.
 PlotSeries curve(const std::string& run, const std::string& title, const std::string& style) {
   PlotSeries s{title, {}, {}, style};
@@ -40,12 +82,145 @@ PlotSeries curve(const std::string& run, const std::string& title, const std::st
   return s;
 }
 
+// The spread of a target over the seeds in units of its tolerance (relative for E and σ).
+double spread_over_tolerance(const TargetResult& r) {
+  return (relative(r) ? r.sd / std::abs(r.target) : r.sd) / r.tolerance;
+}
+
+const TargetResult* find_target(const CalibrationResult& res, const std::string& key) {
+  for (const TargetResult& r : res.targets)
+    if (r.key == key) return &r;
+  return nullptr;
+}
+
+double finite_max(const std::vector<double>& v, double start) {
+  for (double x : v)
+    if (std::isfinite(x)) start = std::max(start, x);
+  return start;
+}
+
+// The chosen iteration's curves of one test (compression or tension) on
+// every seed, with the test's strength target as a line inside its band
+// and the modulus target as a line from the origin inside its wedge. The
+// axes are set to hold the curves and the bands whole, so no target sits
+// on the frame.
+Figure test_figure(const CalibrationResult& res, const CalibrationOptions& o, bool compression) {
+  Figure f;
+  const std::string test = compression ? "compression" : "tension";
+  f.name = "stress_strain_" + test;
+  f.title = "chosen iteration " + std::to_string(res.chosen_iteration) + ": uniaxial " + test + " against the targets";
+  f.xlabel = "axial strain |ε_{ax}| [%]";
+  f.ylabel = "axial stress |σ_{ax}| [MPa]";
+  double x_max = 0, y_max = 0;
+  for (size_t k = 0; k < res.final_runs.size(); ++k) {
+    const Macro& m = res.final_runs[k];
+    PlotSeries c = curve(compression ? m.compression_run : m.tension_run, test + " (seed " + std::to_string(o.seed + k) + ")",
+                         "lines lw 1.5 lc rgb '#333333' dt " + std::to_string(1 + k % 5));
+    x_max = finite_max(c.x, x_max);
+    y_max = finite_max(c.y, y_max);
+    f.series.push_back(std::move(c));
+  }
+  const TargetResult* strength = find_target(res, compression ? "sigma_c" : "sigma_t");
+  const TargetResult* modulus = find_target(res, compression ? "E" : "E_tension");
+  if (strength) y_max = std::max(y_max, strength->target * (1 + strength->tolerance) / 1e6);
+  if (modulus && x_max == 0 && strength) x_max = 1.5 * strength->target / modulus->target * 100.0;
+  if (x_max == 0) x_max = 1.0;
+  x_max *= 1.05;
+  y_max *= 1.12;
+  if (strength) {
+    const TargetLook& l = look_of(strength->key);
+    const double s = strength->target / 1e6, lo = s * (1 - strength->tolerance), hi = s * (1 + strength->tolerance);
+    f.series.push_back(polygon("target " + std::string(l.label) + " " + tolerance_text(*strength), {0, x_max, x_max, 0},
+                               {lo, lo, hi, hi}, band_style(l)));
+    f.series.push_back({"target " + std::string(l.label) + " = " + g4(s) + " MPa", {0, x_max}, {s, s}, line_style(l)});
+  }
+  if (modulus) {
+    // The modulus line runs to where it leaves the plot, its wedge with it.
+    const TargetLook& l = look_of(modulus->key);
+    const double slope = modulus->target / 1e6 / 100.0;  // MPa per %
+    const double x_end = std::min(x_max, y_max / slope);
+    const double lo = slope * (1 - modulus->tolerance), hi = slope * (1 + modulus->tolerance);
+    const double x_lo = std::min(x_max, y_max / lo), x_hi = std::min(x_max, y_max / hi);
+    std::vector<double> wx{0, x_lo}, wy{0, lo * x_lo};
+    if (x_lo == x_max && x_hi < x_max) wx.push_back(x_max), wy.push_back(y_max);  // the corner between the two edges
+    wx.push_back(x_hi);
+    wy.push_back(hi * x_hi);
+    f.series.push_back(polygon("target " + std::string(l.label) + " " + tolerance_text(*modulus), wx, wy, band_style(l)));
+    f.series.push_back({"target " + std::string(l.label) + " = " + g4(modulus->target / 1e9) + " GPa", {0, x_end},
+                        {0, slope * x_end}, line_style(l)});
+  }
+  f.extra = {"set xrange [0:" + g4(x_max) + "]", "set yrange [0:" + g4(y_max) + "]"};
+  f.key = "outside right top";
+  f.width = 1000;
+  return f;
+}
+
+// A target's error over the iterations divided by its tolerance, so that
+// every target reads on one axis and ±1 is the band of each: the mean over
+// the seeds joined by a line, each seed an open symbol (the spread), the
+// chosen iteration a vertical line. The axis is linear inside ±1 and
+// logarithmic beyond (asinh), so a first guess off by 80 % does not squash
+// the iterations that matter.
+double normalised_error(const TargetResult& r, double value) {
+  return (relative(r) ? value / r.target - 1 : value - r.target) / r.tolerance;
+}
+
+Figure convergence_figure(const CalibrationResult& res) {
+  Figure f;
+  f.name = "convergence";
+  f.title = "error of each target per iteration, in units of its tolerance (open symbols: one packing seed each)";
+  f.xlabel = "iteration";
+  f.ylabel = "error / tolerance (E, σ relative; ν absolute)";
+  f.key = "outside right top";
+  f.width = 1000;
+  int last = 0;
+  for (const CalibrationStep& s : res.steps) last = std::max(last, s.iteration);
+  double y_max = 3;
+  std::vector<PlotSeries> lines, seeds;
+  for (const TargetResult& r : res.targets) {
+    const TargetLook& l = look_of(r.key);
+    PlotSeries mean{std::string(l.label) + " (mean over seeds)", {}, {}, "linespoints lw 2 pt 7 ps 1.2 lc rgb '" +
+                                                                     std::string(l.colour) + "' dt " + std::to_string(l.dash)};
+    PlotSeries each{"", {}, {},  // no legend entry: the title says what open symbols are
+                    "points pt 6 ps 0.9 lc rgb '" + std::string(l.colour) + "'"};
+    for (const CalibrationStep& s : res.steps) {
+      if (!s.measured.ok) continue;
+      mean.x.push_back(s.iteration);
+      mean.y.push_back(normalised_error(r, s.measured.*l.value));
+      for (const Macro& m : s.seeds) {
+        if (!m.ok) continue;
+        each.x.push_back(s.iteration);
+        each.y.push_back(normalised_error(r, m.*l.value));
+      }
+    }
+    for (double y : mean.y) y_max = std::max(y_max, std::abs(y));
+    for (double y : each.y) y_max = std::max(y_max, std::abs(y));
+    lines.push_back(std::move(mean));
+    if (!each.x.empty()) seeds.push_back(std::move(each));
+  }
+  y_max *= 1.2;
+  const double x0 = -0.5, x1 = last + 0.5;
+  f.series.push_back(polygon("within tolerance (±1)", {x0, x1, x1, x0}, {-1, -1, 1, 1},
+                             "filledcurves closed fs transparent solid 0.25 noborder lc rgb '#999999'"));
+  if (res.chosen_iteration >= 0)
+    f.series.push_back({"chosen: iteration " + std::to_string(res.chosen_iteration),
+                        {double(res.chosen_iteration), double(res.chosen_iteration)}, {-y_max, y_max},
+                        "lines lw 2 dt 2 lc rgb 'black'"});
+  for (auto& s : lines) f.series.push_back(std::move(s));
+  for (auto& s : seeds) f.series.push_back(std::move(s));
+  std::string tics = "set ytics (\"0\" 0";
+  for (double t : {1.0, 3.0, 10.0, 30.0, 100.0, 300.0, 1e3, 1e4, 1e5})
+    if (t <= y_max) tics += ", \"" + g4(t) + "\" " + g4(t) + ", \"-" + g4(t) + "\" -" + g4(t);
+  f.extra = {"set nonlinear y via asinh(y) inverse sinh(y)", "set yrange [-" + g4(y_max) + ":" + g4(y_max) + "]",
+             tics + ")", "set xrange [" + g4(x0) + ":" + g4(x1) + "]", "set xtics 1"};
+  return f;
+}
+
 }  // namespace
 
 void write_calibration_report(const CalibrationResult& res, const MaterialFile& material, const CalibrationOptions& o) {
   const fs::path dir = res.report_dir;
   fs::create_directories(dir);
-  const MacroTargets& t = material.macro;
   std::vector<std::string> figures;
   std::string gnuplot;
   try {
@@ -53,49 +228,10 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
   } catch (const ToolError&) {
   }
   if (!gnuplot.empty()) {
-    Figure ss;
-    ss.name = "stress_strain";
-    ss.title = "final virtual tests against the targets";
-    ss.xlabel = "axial strain |ε_{ax}| [%]";
-    ss.ylabel = "axial stress |σ_{ax}| [MPa]";
-    double e_max = 0;
-    for (size_t k = 0; k < res.final_runs.size(); ++k) {
-      const std::string seed = " (seed " + std::to_string(o.seed + k) + ")";
-      ss.series.push_back(curve(res.final_runs[k].compression_run, "compression" + seed, "lines lw 2"));
-      ss.series.push_back(curve(res.final_runs[k].tension_run, "tension" + seed, "lines lw 2 dt 2"));
-      for (const auto& s : ss.series)
-        for (double x : s.x) e_max = std::max(e_max, x);
+    for (const Figure& f : {test_figure(res, o, true), test_figure(res, o, false), convergence_figure(res)}) {
+      draw(f, dir.string(), gnuplot);
+      figures.push_back(f.name + ".png");
     }
-    ss.series.push_back({"target σ_c", {0, e_max}, {t.sigma_c / 1e6, t.sigma_c / 1e6}, "lines lc rgb 'black' dt 3"});
-    ss.series.push_back({"target σ_t", {0, e_max}, {t.sigma_t / 1e6, t.sigma_t / 1e6}, "lines lc rgb 'gray40' dt 3"});
-    const double e_lin = std::min(e_max, t.sigma_c / t.E * 100.0);
-    ss.series.push_back({"target E", {0, e_lin}, {0, t.E * e_lin / 100.0 / 1e6}, "lines lc rgb 'red' dt 4"});
-    draw(ss, dir.string(), gnuplot);
-    figures.push_back("stress_strain.png");
-
-    Figure conv;
-    conv.name = "convergence";
-    conv.title = "calibration: error of each target per iteration";
-    conv.xlabel = "iteration";
-    conv.ylabel = "error [relative; ν absolute]";
-    conv.key = "top right";
-    PlotSeries eE{"E", {}, {}, "linespoints pt 7"}, enu{"ν", {}, {}, "linespoints pt 5"},
-        ec{"σ_c", {}, {}, "linespoints pt 9"}, et{"σ_t", {}, {}, "linespoints pt 11"};
-    for (const auto& s : res.steps) {
-      if (!s.measured.ok) continue;
-      eE.x.push_back(s.iteration);
-      eE.y.push_back(s.measured.E / t.E - 1);
-      enu.x.push_back(s.iteration);
-      enu.y.push_back(s.measured.nu - t.nu);
-      ec.x.push_back(s.iteration);
-      ec.y.push_back(s.measured.sigma_c / t.sigma_c - 1);
-      et.x.push_back(s.iteration);
-      et.y.push_back(s.measured.sigma_t / t.sigma_t - 1);
-    }
-    conv.series = {eE, enu, ec, et};
-    conv.extra = {"set xtics 1", "set grid"};
-    draw(conv, dir.string(), gnuplot);
-    figures.push_back("convergence.png");
   }
 
   nlohmann::ordered_json j;
@@ -112,32 +248,44 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
   j["model_reason"] = res.model_reason;
   j["seconds"] = res.seconds;
   j["converged"] = res.converged;
+  j["chosen_iteration"] = res.chosen_iteration;
+  j["iterated"] = res.iterated;
   j["calibrated_material_file"] = res.material_path;
+  j["uncalibrated"] = res.uncalibrated;
   // Filled apart and then moved in: an ordered_json is a vector of its keys,
   // so a reference to one member dangles once the next is added.
   nlohmann::ordered_json targets = nlohmann::ordered_json::object(), achieved = targets, errors = targets,
-                         within = targets;
+                         within = targets, spread = targets;
   for (const TargetResult& r : res.targets) {
     targets[r.key] = r.target;
     achieved[r.key] = {{"mean", r.mean}, {"sd", r.sd}};
     errors[r.key] = r.key == "nu" ? r.error / r.target : r.error;
     within[r.key] = r.within;
+    spread[r.key] = spread_over_tolerance(r);
   }
   j["targets"] = std::move(targets);
   j["achieved"] = std::move(achieved);
   j["relative_errors"] = std::move(errors);
   j["within_tolerance"] = std::move(within);
+  j["seed_spread_over_tolerance"] = std::move(spread);
   j["absolute_error_nu"] = res.targets.size() > 1 ? res.targets[1].error : NAN;
   j["tolerances"] = {{"E", o.tol_E}, {"nu_absolute", o.tol_nu}, {"sigma", o.tol_sigma}};
   const LawParams& p = o.dim == 3 ? res.calibrated.params_3d : res.calibrated.params;
   j["micro_parameters"] = p;
   j["micro_groups"] = micro_groups_of(law_schema(material.law), p, material.reference_radius);
   j["reference_radius"] = material.reference_radius;
-  auto& its = j["iterations"] = nlohmann::ordered_json::array();
-  for (const auto& s : res.steps)
+  nlohmann::ordered_json its = nlohmann::ordered_json::array();
+  for (const auto& s : res.steps) {
+    nlohmann::ordered_json seeds = nlohmann::ordered_json::array();
+    for (const Macro& m : s.seeds)
+      seeds.push_back({{"ok", m.ok}, {"E", m.E}, {"nu", m.nu}, {"sigma_c", m.sigma_c}, {"sigma_t", m.sigma_t}});
     its.push_back({{"iteration", s.iteration}, {"params", s.params}, {"ok", s.measured.ok}, {"E", s.measured.E},
-                   {"nu", s.measured.nu}, {"sigma_c", s.measured.sigma_c}, {"sigma_t", s.measured.sigma_t}});
+                   {"nu", s.measured.nu}, {"sigma_c", s.measured.sigma_c}, {"sigma_t", s.measured.sigma_t},
+                   {"seeds", std::move(seeds)}});
+  }
+  j["iterations"] = std::move(its);
   j["messages"] = res.messages;
+  j["warnings"] = res.warnings;
   {
     std::ofstream out(dir / "summary.json");
     out << j.dump(2) << "\n";
@@ -145,26 +293,47 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
 
   std::ofstream md(dir / "index.md");
   md << "# Calibration of " << material.name << " (" << o.dim << "D)\n\n";
+  for (const auto& w : res.warnings) md << "**Warning: " << w << ".**\n\n";
   md << (res.converged ? "All targets were met within tolerance" : "**Not every target was met**") << " after "
-     << res.steps.size() << " iterations; " << res.virtual_tests << " virtual tests in " << g4(res.seconds) << " s. "
-     << "Calibrated material file: `" << fs::path(res.material_path).filename().string() << "`.\n\n";
+     << res.steps.size() << " iteration" << (res.steps.size() == 1 ? "" : "s") << "; " << res.virtual_tests
+     << " virtual tests in " << g4(res.seconds) << " s. ";
+  if (res.chosen_iteration >= 0)
+    md << "**Chosen: iteration " << res.chosen_iteration << "** of " << res.steps.size()
+       << " (the smallest worst error/tolerance over the targets in reach); its parameters are in `"
+       << fs::path(res.material_path).filename().string() << "`"
+       << (res.iterated ? "" : ", which holds the first guess, not calibrated parameters") << ". ";
+  md << "Other dimension: " << res.uncalibrated << ".\n\n";
   md << "Model: " << res.model << " — " << res.model_reason << ". First guess: " << res.first_guess << ".\n\n";
   for (const auto& m : res.messages) md << "- " << m << "\n";
-  md << "\n## Targets and achieved values (mean ± sd over " << res.final_runs.size() << " packing seeds)\n\n";
-  md << "| property | target | achieved | error | tolerance | within |\n|---|---|---|---|---|---|\n";
+  md << "\n## Targets and achieved values (iteration " << res.chosen_iteration << ", mean ± sd over "
+     << res.final_runs.size() << " packing seeds)\n\n";
+  md << "| property | target | achieved | error | tolerance | within | seed spread (sd) / tolerance |\n"
+        "|---|---|---|---|---|---|---|\n";
   for (const TargetResult& r : res.targets) {
-    const bool abs_err = r.key == "nu";
+    const bool abs_err = !relative(r);
     md << "| " << r.key << " | " << g4(r.target) << " | " << g4(r.mean) << " ± " << g4(r.sd) << " | "
        << (abs_err ? g4(r.error) : g4(100 * r.error) + " %") << " | " << (abs_err ? g4(r.tolerance) : g4(100 * r.tolerance) + " %")
-       << " | " << (r.within ? "yes" : "**no**") << " |\n";
+       << " | " << (r.within ? "yes" : "**no**") << " | " << g4(spread_over_tolerance(r)) << " |\n";
   }
-  md << "\nUnits: E, σ in Pa. 2D runs are plane strain, converted to E, ν (DESIGN.md §4).\n";
+  if (const TargetResult* nu = find_target(res, "nu"); nu && res.final_runs.size() > 1) {
+    const double se = nu->sd / std::sqrt(static_cast<double>(res.final_runs.size()));
+    md << "\nν over the seeds: sd " << g4(nu->sd) << " against the tolerance " << g4(nu->tolerance) << " ("
+       << g4(spread_over_tolerance(*nu)) << " × the tolerance; the mean's standard error sd/√" << res.final_runs.size()
+       << " = " << g4(se) << ")"
+       << (nu->sd > nu->tolerance ? ": one packing alone can miss ν by more than the tolerance, so the mean over the "
+                                    "seeds is what is matched; more --seeds narrow it"
+                                  : ": one packing stays within the tolerance")
+       << ".\n";
+  }
+  md << "\nUnits: E, σ in Pa. 2D runs are plane strain; E and ν are converted from E′, ν′ "
+        "(docs/calibration.md, \"Reading the report\").\n";
   md << "\n## Calibrated micro parameters (at reference radius " << g4(material.reference_radius) << " m)\n\n| parameter | value |\n|---|---|\n";
   for (const auto& [k, v] : p) md << "| " << k << " | " << g4(v) << " |\n";
   md << "\n## Iterations\n\n| it | knc | K_T/K_nc | R_T/R_n | rn | E | ν | σc | σt |\n|---|---|---|---|---|---|---|---|---|\n";
   const CalibrationNames n = calibration_names(material.law);
   for (const auto& s : res.steps) {
-    md << "| " << s.iteration << " | " << g4(s.params.at(n.knc)) << " | " << g4(n.kt_knc(s.params)) << " | "
+    md << "| " << (s.iteration == res.chosen_iteration ? "**" + std::to_string(s.iteration) + " (chosen)**" : std::to_string(s.iteration))
+       << " | " << g4(s.params.at(n.knc)) << " | " << g4(n.kt_knc(s.params)) << " | "
        << g4(n.rt_rn(s.params)) << " | " << g4(s.params.at(n.rn)) << " | ";
     if (s.measured.ok)
       md << g4(s.measured.E) << " | " << g4(s.measured.nu) << " | " << g4(s.measured.sigma_c) << " | " << g4(s.measured.sigma_t) << " |\n";
