@@ -103,7 +103,7 @@ int cmd_bench(int argc, char** argv) {
   cl.seed(&opt.seed, "specimen seed");
   cl.add()("dump", po::value(&opt.dump), "write the final state of the last run to this file (for checking physics)");
   if (!cl.parse(argc, argv)) {
-    std::cout << "cases:\n";
+    section(std::cout, "Cases");
     for (const auto& c : bench::cases())
       std::cout << "  " << c.name << " (default " << c.default_steps << " steps): " << c.help << "\n";
     return kExitOk;

@@ -18,13 +18,11 @@ namespace {
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
 
-// A path, or a name looked up in the materials folder; "default" is the embedded default.
+// A path, or a name looked up in the materials folder, as `demlab run
+// --material` resolves it; "default" is the embedded default.
 MaterialFile load_material(const std::string& what) {
-  if (what.empty() || what == "default") return default_material();
-  if (fs::is_regular_file(what)) return read_material_file(what);
-  const fs::path named = fs::path(lua::materials_dir()) / (what + ".json");
-  if (fs::exists(named)) return read_material_file(named.string());
-  input_error("material '", what, "': no such file, and no ", named.string());
+  const std::string path = lua::material_path(what);
+  return path.empty() ? default_material() : read_material_file(path);
 }
 
 // Everything the calibration can be told wrong before its first virtual test:
@@ -71,7 +69,8 @@ int calibrate_main(int argc, char** argv, const CalibrateCommand& command) {
   cl.add()("max-tests", po::value(&o.max_tests)->default_value(36), "virtual-test budget (2 per seed per iteration)")(
       "seeds", po::value(&o.seeds)->default_value(3), "packing seeds each iteration runs on; their mean is matched");
   cl.seed(&o.seed, "first packing seed");
-  cl.jobs(&o.jobs, "virtual tests at once (compression and tension)");
+  o.jobs = CommandLine::local_cores();
+  cl.jobs(&o.jobs, "virtual tests at once, compression and tension (default: the local cores)");
   cl.add()("tol-E", po::value(&o.tol_E)->default_value(0.03, "0.03"), "relative tolerance on E")(
       "tol-nu", po::value(&o.tol_nu)->default_value(0.02, "0.02"), "absolute tolerance on nu")(
       "tol-sigma", po::value(&o.tol_sigma)->default_value(0.05, "0.05"), "relative tolerance on sigma_c and sigma_t")(
@@ -110,7 +109,7 @@ int cmd_calibrate(int argc, char** argv) {
        "Finds micro parameters whose virtual compression and tension tests reproduce the material's\n"
        "macro targets (E, nu, sigma_c, sigma_t), writes them as a new material file and a report.\n"
        "MATERIAL is a material file, a name from materials/, or 'default' (the embedded default).\n"
-       "Exits 4 when a target is missed (demlab --help: exit status).",
+       "Exits 4 when a target is missed (demlab --help: Exit status).",
        "", true});
 }
 

@@ -2,7 +2,9 @@
 // material reader, the protocol library and the studies use it.
 #include <iostream>
 #include <string>
+#include <vector>
 
+#include "cli/command_line.hpp"
 #include "cli/commands.hpp"
 #include "engine/core/error.hpp"
 #include "engine/laws/registry.hpp"
@@ -10,23 +12,21 @@
 namespace demlab::cli {
 
 int cmd_laws(int argc, char** argv) {
-  for (int k = 1; k < argc; ++k) {
-    const std::string a = argv[k];
-    if (a == "--help" || a == "-h") {
-      std::cout << "demlab laws [NAME...]\n\nPrints each contact law's parameters: name [unit], bounds, default,\n"
-                   "meaning, kind and how it scales with the mean particle radius R\n"
-                   "(eq. 58-63), and the dimensionless groups studies vary. Without a\n"
-                   "name: every registered law (the built-in ones, then any loaded from\n"
-                   "DEMLAB_LAW_PLUGINS, a ':'-separated list of shared libraries).\n";
-      return 0;
-    }
-    if (!a.empty() && a[0] == '-') input_error("laws: unknown option '", a, "' (see demlab laws --help)");
-  }
-  if (argc <= 1) {
+  std::vector<std::string> names;
+  CommandLine cl("laws",
+                 "demlab laws [NAME...]\n\n"
+                 "Prints each contact law's parameters: name [unit], bounds, default,\n"
+                 "meaning, kind and how it scales with the mean particle radius R\n"
+                 "(eq. 58-63), and the dimensionless groups studies vary. Without a\n"
+                 "name: every registered law (the built-in ones, then any loaded from\n"
+                 "DEMLAB_LAW_PLUGINS, a ':'-separated list of shared libraries).");
+  cl.positional("law", &names, -1);
+  if (!cl.parse(argc, argv)) return 0;
+  if (names.empty()) {
     for (const LawInfo& row : law_registry().rows()) std::cout << describe(*row.schema) << "\n";
     return 0;
   }
-  for (int k = 1; k < argc; ++k) std::cout << describe(law_schema(argv[k])) << "\n";
+  for (const std::string& name : names) std::cout << describe(law_schema(name)) << "\n";
   return 0;
 }
 

@@ -4,7 +4,6 @@
 // tolerance or could not be compared.
 #include <algorithm>
 #include <iostream>
-#include <thread>
 
 #include "cli/command_line.hpp"
 #include "cli/commands.hpp"
@@ -19,8 +18,7 @@ int cmd_regress(int argc, char** argv) {
   std::string suite_path;
   RegressOptions o;
   bool list = false;
-  const int cores = std::max(1u, std::thread::hardware_concurrency());
-  o.jobs = cores;
+  o.jobs = CommandLine::local_cores();
   CommandLine cl("regress",
                  "demlab regress SUITE_DIR [options]\n\n"
                  "Runs every case of a regression suite (SUITE_DIR/suite.json; tests_lab/nightly is the nightly one),\n"

@@ -66,7 +66,7 @@ std::string default_kind(const std::vector<std::string>& files, bool against) {
 }
 
 void print_kinds(std::ostream& os) {
-  os << "report kinds:\n";
+  section(os, "Report kinds");
   for (const ReportInfo& r : report_kinds())
     os << "  " << r.name << std::string(11 - std::string(r.name).size(), ' ') << r.help << "\n";
 }

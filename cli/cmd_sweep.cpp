@@ -89,7 +89,9 @@ int sweep(int argc, char** argv, int rank, int ranks) {
                  "(results.csv, results.h5). A killed sweep resumes: complete run files are not run again.\n"
                  "Under mpirun (when built with MPI) ranks share the samples and rank 0 writes the table.");
   cl.add()("out,o", po::value(&o.out_dir), "output folder (default: <study name>_sweep)");
-  cl.jobs(&o.jobs, "virtual tests run at once on this machine (per rank)");
+  // Under mpirun the ranks are the parallelism: one run at a time each, unless told.
+  o.jobs = ranks > 1 ? 1 : CommandLine::local_cores();
+  cl.jobs(&o.jobs, "virtual tests run at once on this machine, per rank (default: the local cores; 1 under mpirun)");
   cl.add()("dim", po::value(&o.dim)->default_value(0), "2 or 3 (default: the study's set.dim, else 2)")(
       "quiet,q", po::bool_switch(&o.quiet), "no progress lines")(
       "no-report", po::bool_switch(&o.no_report), "write the results table only, no relations report");

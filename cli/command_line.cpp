@@ -2,8 +2,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <thread>
 
 #include "engine/core/error.hpp"
 
@@ -12,7 +14,7 @@ namespace demlab::cli {
 namespace po = boost::program_options;
 
 CommandLine::CommandLine(std::string command, const std::string& usage)
-    : command_(std::move(command)), visible_(usage + "\nOptions") {
+    : command_(std::move(command)), usage_(usage), visible_("Options") {
   visible_.add_options()("help,h", "show this help");
 }
 
@@ -69,7 +71,11 @@ bool CommandLine::given(const std::string& option) const {
   return vm_.count(option) && !vm_[option].defaulted();
 }
 
-void CommandLine::print_help(std::ostream& os) const { os << visible_ << "\n"; }
+void CommandLine::print_help(std::ostream& os) const { os << "Usage: " << usage_ << "\n\n" << visible_; }
+
+int CommandLine::local_cores() { return std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, kMaxJobs); }
+
+void section(std::ostream& os, const std::string& heading) { os << "\n" << heading << ":\n"; }
 
 void check_writable_dir(const std::string& dir, const char* option) {
   namespace fs = std::filesystem;

@@ -7,6 +7,10 @@
 // cli/exit_codes.hpp) before the command does any work. Boost's own
 // conversions are not enough for that: "--seed -1" into an unsigned wraps to
 // 1.8e19 without a word.
+//
+// Every --help reads alike: "Usage: <usage line>", the description, then
+// the sections, each a capitalised heading after a blank line ("Options:",
+// then e.g. "Report kinds:" through section()), defaults as typed.
 #include <boost/program_options.hpp>
 #include <cstdint>
 #include <deque>
@@ -20,7 +24,7 @@ namespace demlab::cli {
 
 class CommandLine {
  public:
-  // command: "run"; usage: the first lines of --help (usage line, blank line, what the command does).
+  // command: "run"; usage: the first lines of --help (usage line without "Usage: ", blank line, what the command does).
   CommandLine(std::string command, const std::string& usage);
 
   // The command's own options, listed in --help in the order added (after --help).
@@ -37,7 +41,7 @@ class CommandLine {
   // The shared options. Each keeps the target's value as its default.
   void threads(int* target, int min, const char* help);          // min .. kMaxThreads
   void seed(uint64_t* target, const char* help);                 // 0 .. 2^53 (run files store it as a double)
-  void jobs(int* target, const char* help);                      // 1 .. kMaxJobs
+  void jobs(int* target, const char* help);                      // 1 .. kMaxJobs; commands default to local_cores()
   void sets(std::map<std::string, std::string>* target, const char* help);  // name=value, repeatable
 
   // false when --help was asked (the help is then printed on stdout and the command exits 0).
@@ -49,8 +53,11 @@ class CommandLine {
   static constexpr int kMaxThreads = 256;
   static constexpr int kMaxJobs = 256;
 
+  // The default of every --jobs: the cores of this machine.
+  static int local_cores();
+
  private:
-  std::string command_;
+  std::string command_, usage_;
   boost::program_options::options_description visible_, hidden_;
   boost::program_options::positional_options_description positional_;
   boost::program_options::variables_map vm_;
@@ -58,6 +65,9 @@ class CommandLine {
   std::deque<std::vector<std::string>> set_lists_;   // what --set was typed as, before it is split
   std::vector<std::function<void()>> checks_;        // conversions and range checks, after parsing
 };
+
+// A further section of a --help after the options, in the one heading style: "\nHeading:\n".
+void section(std::ostream& os, const std::string& heading);
 
 // A folder the command will create (with its parents) and write into: its
 // nearest existing ancestor must be a folder this process may write, so a

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli/command_line.hpp"
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
 #include "cli/man_page.hpp"
@@ -60,12 +61,18 @@ void print_wrapped(std::ostream& os, const std::string& text, size_t indent, siz
   os << "\n";
 }
 
+// The top-level help, in the headings of every command's --help (cli/command_line.hpp).
 void usage(std::ostream& os) {
   os << "demlab " << demlab::kVersion << " (" << demlab::kGitRevision << ") — a virtual DEM laboratory\n\n"
-     << "usage: demlab <command> [options]   (demlab <command> --help for its options)\n"
-     << "       demlab --version | --man (the manual page, roff)\n\ncommands:\n";
+     << "Usage: demlab <command> [options]   (demlab <command> --help for its options)\n"
+     << "       demlab --help | --version | --man\n";
+  demlab::cli::section(os, "Commands");
   for (const Command& c : kCommands) os << "  " << c.name << std::string(10 - std::strlen(c.name), ' ') << c.help << "\n";
-  os << "\nexit status (every command; docs/exit-codes.md):\n";
+  demlab::cli::section(os, "Options");
+  os << "  -h [ --help ]  show this help\n"
+     << "  --version      the program's version and the data folder it reads protocols and materials from\n"
+     << "  --man          the manual page (roff), made of these help texts\n";
+  demlab::cli::section(os, "Exit status (every command; docs/exit-codes.md)");
   for (const auto& row : demlab::cli::kExitCodeTable) {
     os << "  " << row.code << std::string(8 - std::strlen(row.code), ' ');
     print_wrapped(os, row.meaning, 10, 100);

@@ -70,18 +70,20 @@ void push_material(lua_State* L, const MaterialFile& m) {
   t.set("macro");
 }
 
-// A name resolves to <materials>/<name>.json unless it is an existing path.
+// A name resolves to <materials>/<name>.json unless it is an existing path;
+// a spec that looks like a path (a '/' or a .json ending) is only a path.
 std::string resolve_material(const std::string& spec) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::is_regular_file(spec, ec)) return spec;
+  const bool is_name = spec.find('/') == std::string::npos && fs::path(spec).extension() != ".json";
   const std::string by_name = materials_dir() + "/" + spec + ".json";
-  if (spec.find('/') == std::string::npos && fs::is_regular_file(by_name, ec)) return by_name;
+  if (is_name && fs::is_regular_file(by_name, ec)) return by_name;
   std::string known;
   for (const auto& e : fs::directory_iterator(materials_dir(), ec))
     if (e.path().extension() == ".json") known += (known.empty() ? "" : ", ") + e.path().stem().string();
-  input_error("material file '", spec, "': not found (nor '", by_name, "'; known names: ", known.empty() ? "none" : known,
-              ")");
+  input_error("material file '", spec, "': not found (", is_name ? "nor '" + by_name + "'; " : std::string(),
+              "known names in ", materials_dir(), ": ", known.empty() ? "none" : known, ")");
 }
 
 // demlab.material([name or path]): the given material; without an argument

@@ -137,7 +137,7 @@ demlab_expect_exit(sweep_out_not_a_folder lua 2 "--out /dev/null/sweep: '/dev/nu
 demlab_expect_exit(calibrate_no_result lua 1 "no virtual test gave a result.*virtual test failed \\(exit 1\\)"
   "${BIN}|calibrate|default|--compression|${HERE}/runtime_error.lua|--tension|${HERE}/runtime_error.lua|--quiet|--out|${OUT}/calibrate_no_result")
 # One table of exit codes, printed by demlab --help.
-demlab_expect(help_exit_codes lua 0 "demlab --version.*exit status.*  0 +success.*  1 +the work began and failed.*  2 +bad input.*  4 +demlab calibrate.*  128\\+N +stopped by signal"
+demlab_expect(help_exit_codes lua 0 "demlab --help \\| --version \\| --man.*Exit status.*  0 +success.*  1 +the work began and failed.*  2 +bad input.*  4 +demlab calibrate.*  128\\+N +stopped by signal"
   "${BIN}|--help")
 demlab_expect(demo_help_is_its_own lua 0 "demlab demo \\[options\\]" "${BIN}|demo|--help")
 # Defaults print as typed (they printed as 0.029999999999999999).
