@@ -136,8 +136,13 @@ Figure test_figure(const CalibrationResult& res, const CalibrationOptions& o, bo
   }
   if (modulus) {
     // The modulus line runs to where it leaves the plot, its wedge with it.
+    // 2D runs are plane strain: their curves rise with E′ = E/(1 − ν²), ν the target's.
     const TargetLook& l = look_of(modulus->key);
-    const double slope = modulus->target / 1e6 / 100.0;  // MPa per %
+    const TargetResult* nu = find_target(res, "nu");
+    const bool plane_strain = o.dim == 2 && nu;
+    const double modulus_of_curve = plane_strain ? modulus->target / (1 - nu->target * nu->target) : modulus->target;
+    const std::string name = plane_strain ? std::string(l.label) + "′" : std::string(l.label);
+    const double slope = modulus_of_curve / 1e6 / 100.0;  // MPa per %
     const double x_end = std::min(x_max, y_max / slope);
     const double lo = slope * (1 - modulus->tolerance), hi = slope * (1 + modulus->tolerance);
     const double x_lo = std::min(x_max, y_max / lo), x_hi = std::min(x_max, y_max / hi);
@@ -145,9 +150,10 @@ Figure test_figure(const CalibrationResult& res, const CalibrationOptions& o, bo
     if (x_lo == x_max && x_hi < x_max) wx.push_back(x_max), wy.push_back(y_max);  // the corner between the two edges
     wx.push_back(x_hi);
     wy.push_back(hi * x_hi);
-    f.series.push_back(polygon("target " + std::string(l.label) + " " + tolerance_text(*modulus), wx, wy, band_style(l)));
-    f.series.push_back({"target " + std::string(l.label) + " = " + g4(modulus->target / 1e9) + " GPa", {0, x_end},
-                        {0, slope * x_end}, line_style(l)});
+    f.series.push_back(polygon("target " + name + " " + tolerance_text(*modulus), wx, wy, band_style(l)));
+    f.series.push_back({"target " + name + (plane_strain ? " = E/(1 − ν²)" : "") + " = " + g4(modulus_of_curve / 1e9) +
+                            " GPa",
+                        {0, x_end}, {0, slope * x_end}, line_style(l)});
   }
   f.extra = {"set xrange [0:" + g4(x_max) + "]", "set yrange [0:" + g4(y_max) + "]"};
   f.key = "outside right top";

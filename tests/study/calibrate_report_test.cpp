@@ -177,7 +177,8 @@ TEST(CalibrateReport, EveryTargetSitsInsideItsFigureWithItsOwnStyleAndBand) {
   EXPECT_GT(range_of(c, "y").second, 210.0 * 1.05);
   EXPECT_GT(range_of(t, "y").second, 9.765 * 1.05);
   const std::string sc = style_of(c, "target σ_c = 200 MPa"), st = style_of(t, "target σ_t = 9.3 MPa");
-  const std::string sE = style_of(c, "target E = 69 GPa");
+  // 2D curves are plane strain: they rise with E′ = E/(1 − ν²) = 69/(1 − 0.26²) = 74.00 GPa.
+  const std::string sE = style_of(c, "target E′ = E/(1 − ν²) = 74 GPa");
   ASSERT_FALSE(sc.empty()) << c;
   ASSERT_FALSE(st.empty()) << t;
   ASSERT_FALSE(sE.empty()) << c;
@@ -185,13 +186,16 @@ TEST(CalibrateReport, EveryTargetSitsInsideItsFigureWithItsOwnStyleAndBand) {
   EXPECT_NE(sc, sE);
   EXPECT_THAT(style_of(c, "target σ_c ± 5 %"), ::testing::HasSubstr("filledcurves"));
   EXPECT_THAT(style_of(t, "target σ_t ± 5 %"), ::testing::HasSubstr("filledcurves"));
-  EXPECT_THAT(style_of(c, "target E ± 3 %"), ::testing::HasSubstr("filledcurves"));
+  EXPECT_THAT(style_of(c, "target E′ ± 3 %"), ::testing::HasSubstr("filledcurves"));
   // The bands' data: σc from 190 to 210 MPa.
   const auto b = blocks(h.dir / "stress_strain_compression.dat");
   double lo = 1e300, hi = -1e300;
   for (const auto& [x, y] : b.at("target σ_c ± 5 %")) lo = std::min(lo, y), hi = std::max(hi, y);
   EXPECT_NEAR(lo, 190.0, 1e-9);
   EXPECT_NEAR(hi, 210.0, 1e-9);
+  const auto& e_line = b.at("target E′ = E/(1 − ν²) = 74 GPa");
+  ASSERT_EQ(e_line.size(), 2u);
+  EXPECT_NEAR(e_line[1].second / e_line[1].first, 69e3 / (1 - 0.26 * 0.26) / 100, 1e-6);  // MPa per %
 }
 
 TEST(CalibrateReport, ConvergenceIsEachErrorOverItsToleranceWithTheBandAndTheChosenIteration) {
