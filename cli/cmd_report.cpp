@@ -50,7 +50,7 @@ ExtractOptions::Window window_of(const std::string& window) {
 }
 
 void print_kinds(std::ostream& os) {
-  os << "report kinds:\n";
+  section(os, "Report kinds");
   for (const ReportInfo& r : report_kinds())
     os << "  " << r.name << std::string(11 - std::string(r.name).size(), ' ') << r.help << "\n";
 }
