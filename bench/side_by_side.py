@@ -24,7 +24,7 @@ VARIANTS = [
     ("interaction range 1.3", "granite_ldb.json", {"range": 1.3}),
     ("moment bonds kr 1, mr 10", "granite_ldb.json", {"kr": 1.0, "mr": 10.0}),
     ("moment bonds kr 1, mr 10, R_T/R_n 10", "granite_ldb.json", {"kr": 1.0, "mr": 10.0, "rt_rn": 10.0}),
-    ("granite_ldb_moment (calibrated, 2D)", "granite_ldb_moment.json", {}),
+    ("granite_ldb_moment (calibrated, {dim}D)", "granite_ldb_moment.json", {}),
 ]
 
 
@@ -86,7 +86,7 @@ def main():
         c, t = r["compression"], r["tension"]
         bpp = 2 * c["bonds_initial"] / c["meta"]["particles"]
         wall = c["meta"].get("wall_time", float("nan")) + t["meta"].get("wall_time", float("nan"))
-        rows.append((name, c["E"], c["nu"], c["sigma_c"], t["sigma_t"], c["strain_at_peak"], bpp, wall))
+        rows.append((name.format(dim=a.dim), c["E"], c["nu"], c["sigma_c"], t["sigma_t"], c["strain_at_peak"], bpp, wall))
     print(f"| model ({a.dim}D, seed 1) | E [GPa] | ν | σc [MPa] | σt [MPa] | σc/σt | strain at peak | bonds per particle | wall c + t [s] |")
     print("|---|---|---|---|---|---|---|---|---|")
     for name, E, nu, sc, st, eps, bpp, wall in rows:
