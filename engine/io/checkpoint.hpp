@@ -15,8 +15,8 @@
 //     and their flat history (bonds and their reference state), walls and
 //     their activity, clamp groups, the Verlet bookkeeping (positions at the
 //     last build, max displacement²) so the list is rebuilt at the same step,
-//     Δt and its mode, time, step count, energy, stats, the sort state and
-//     the probes (engine/probes).
+//     Δt and its mode, time, step count, energy, stats, the record of broken
+//     bonds, the sort state and the probes (engine/probes).
 //     Scratch buffers rebuilt every step are not stored;
 //   - the run record (series, attributes, snapshots);
 //   - write_file_atomic: tmp file in the same folder, fsync, rename, fsync

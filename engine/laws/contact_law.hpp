@@ -54,6 +54,18 @@ struct LawTally {
   }
 };
 
+// How a bond failed (Fig. 10): its normal force passed R_n, or its
+// tangential force R_T.
+enum class BreakMode : int8_t { tension = 0, shear = 1 };
+
+// One bond that failed in a batch: contact k of the batch's list. Bonds fail
+// rarely (a few hundred in a whole test), so a law appends to a list the
+// engine hands each block; the engine turns k into the pair's particle ids.
+struct ContactBreak {
+  int k;
+  BreakMode mode;
+};
+
 // Where the particle–particle forces go. With one thread the law adds them
 // straight into the particle arrays (scatter). With more, the contacts are
 // cut into fixed blocks run concurrently, and a particle's contributions
@@ -97,6 +109,9 @@ struct ContactBatch {
   // engine asks for them on that step alone; the law may skip them on the
   // others (their root is a fifth of the bench contact loop's divider work).
   bool instant = true;
+  // Where a law that breaks bonds lists each failure (every one it counts in
+  // tally->broke_tension or broke_shear); nullptr: nobody asks.
+  std::vector<ContactBreak>* breaks = nullptr;
 
   // Contact k (pair i, j) pushes i with f and j with −f and twists them by ti and tj.
   void emit(int k, int i, int j, const Vec& f, const Ang& ti, const Ang& tj) const {

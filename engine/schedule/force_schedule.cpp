@@ -131,6 +131,8 @@ void ForceSchedule<D>::contact_pass(std::vector<LawSlot<D>>& laws, ParticleStore
     std::fill(p.t.begin() + begin, p.t.begin() + end, Dim<D>::ang_zero());
   });
   block_tally_.assign(laws.size() * particle_blocks, LawTally{});
+  if (job_breaks_.size() < jobs_.size()) job_breaks_.resize(jobs_.size());
+  for (auto& list : job_breaks_) list.clear();
   wall_out_.resize(wall_contacts);
   // The wall contacts only read the state; their results are added after
   // the particle contacts' (build_index).
@@ -146,7 +148,7 @@ void ForceSchedule<D>::contact_pass(std::vector<LawSlot<D>>& laws, ParticleStore
         out.t = slot_t_.data();
       }
       ContactBatch<D> b{&p, s.contacts.pairs.data(), s.contacts.history.data(), c.begin, c.end, dt, sink,
-                        &block_tally_[c.tally], out, instant};
+                        &block_tally_[c.tally], out, instant, &job_breaks_[job]};
       s.law->compute(b);
     }
     if (c.wall_begin < c.wall_end) {
@@ -161,6 +163,10 @@ void ForceSchedule<D>::contact_pass(std::vector<LawSlot<D>>& laws, ParticleStore
     for (int job = 0; job < static_cast<int>(jobs_.size()); ++job) run_job(job);
   }
   for (const LawTally& t : block_tally_) tally += t;
+  // Jobs are in contact order, so this is the order of one serial pass.
+  breaks_.clear();
+  for (size_t job = 0; job < jobs_.size(); ++job)
+    for (const ContactBreak& b : job_breaks_[job]) breaks_.push_back({jobs_[job].law, b});
 }
 
 template <int D>

@@ -80,6 +80,14 @@ class ForceSchedule {
     return {late_start_.data(), late_entry_.data(), slot_f_.data(), slot_t_.data(), wall_out_.data()};
   }
 
+  // The bonds that failed in the last contact pass, in contact order (law by
+  // law, in list order): which law, and its contact k and mode.
+  struct LawBreak {
+    int law;
+    ContactBreak brk;
+  };
+  const std::vector<LawBreak>& breaks() const { return breaks_; }
+
   // For tests: the slots in use, and particle i's late additions.
   int slots() const { return static_cast<int>(slot_f_.size()); }
   std::vector<int> late_entries(int i) const {
@@ -109,6 +117,8 @@ class ForceSchedule {
   bool index_gather_ = false;  // whether the index has the slots
   int index_contacts_ = -1, index_walls_ = -1;  // the contacts it was built for
   std::vector<LawTally> block_tally_;
+  std::vector<std::vector<ContactBreak>> job_breaks_;  // per job; cleared, not freed, every pass
+  std::vector<LawBreak> breaks_;
   std::vector<ContactJob> jobs_;
   std::vector<WallContactResult<D>> wall_out_;
   std::vector<int> wall_offset_;

@@ -368,11 +368,20 @@ void Simulation<D>::step(int64_t n) {
     stats_.bonds_intact = tally.bonds_intact;
     stats_.broken_tension += tally.broke_tension;
     stats_.broken_shear += tally.broke_shear;
+    if (tally.broke_tension + tally.broke_shear > 0) record_breaks();
     if (thermal_ && steps_ % thermal_->settings().every == 0) thermal_->update(thermal_view());
     integrate(tally, instant);
     ++steps_;
     time_ += dt_.dt;
     if (thermal_ && !thermal_->worn_out().empty()) remove_worn_out();
+  }
+}
+
+template <int D>
+void Simulation<D>::record_breaks() {
+  for (const auto& [law, brk] : schedule_.breaks()) {
+    const Pair& pr = laws_[law].contacts.pairs[brk.k];
+    broken_.push_back({p_.id[pr.i], p_.id[pr.j], static_cast<int64_t>(brk.mode), steps_ + 1});
   }
 }
 

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/contact/broken_bonds.hpp"
 #include "engine/contact/cell_grid.hpp"
 #include "engine/contact/contact_list.hpp"
 #include "engine/contact/law_slot.hpp"
@@ -124,6 +125,10 @@ class Simulation {
   const std::vector<ClampGroup<D>>& groups() const { return bounds_.groups(); }
   const Energy& energy() const { return energy_; }
   const StepStats& stats() const { return stats_; }
+  // Every bond that failed since the simulation was made, in the order they
+  // failed (within a step, in contact order): one entry per failure counted
+  // in stats().broken_tension and broken_shear.
+  const std::vector<BrokenBond>& broken_bonds() const { return broken_; }
   double time() const { return time_; }
   int64_t steps() const { return steps_; }
   double thickness() const { return thickness_; }
@@ -201,6 +206,7 @@ class Simulation {
   bool needs_rebuild() const;
   void find_wall_pairs();
   void compute_forces(LawTally& tally, bool instant);
+  void record_breaks();  // the last contact pass's failures into broken_
   void integrate(const LawTally& tally, bool instant);  // throws SimulationError at the first non-finite value
   void set_unbalanced_ratio(double mean_resultant);
   int pair_law(int i, int j) const;
@@ -237,6 +243,7 @@ class Simulation {
   int64_t steps_ = 0;
   Energy energy_;
   StepStats stats_;
+  std::vector<BrokenBond> broken_;
   std::unique_ptr<ThermalModel<D>> thermal_;
   SortSchedule sort_;
   std::vector<int> order_, rank_;

@@ -106,6 +106,7 @@ void Simulation<D>::serialize(Archive& ar) {
   ar.value("time", time_), ar.value("steps", steps_);
   energy_.serialize(ar);
   stats_.serialize(ar);
+  ar.array("broken_bonds", broken_);
   sort_.serialize(ar);
   probes_.serialize(ar);
   ar.end_section("simulation");
@@ -132,6 +133,15 @@ void Simulation<D>::check_loaded(Archive& ar) const {
       if (pr.i < 0 || pr.i >= np || pr.wall < 0 || pr.wall >= nw) ar.fail("wall contact index out of range");
   }
   bounds_.check_indices(ar, np);
+  int64_t by_mode[2] = {0, 0};
+  for (const BrokenBond& b : broken_) {
+    if (b.mode != 0 && b.mode != 1) ar.fail("broken bond of an unknown mode");
+    if (b.step < 0 || b.step > steps_ || b.id_i < 0 || b.id_j < 0 || b.id_i >= p_.next_id || b.id_j >= p_.next_id)
+      ar.fail("broken bond step or particle id out of range");
+    ++by_mode[b.mode];
+  }
+  if (by_mode[0] != stats_.broken_tension || by_mode[1] != stats_.broken_shear)
+    ar.fail("broken bond record disagrees with the broken bond counts");
   for (int g : p_.group)
     if (g < -1 || g >= ng) ar.fail("particle group index out of range");
   if ((!x_at_build_.empty() && static_cast<int>(x_at_build_.size()) != np) ||

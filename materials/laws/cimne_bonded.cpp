@@ -300,6 +300,7 @@ void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
           mom = T::ang_zero();
         }
         ++(fail_n ? tally.broke_tension : tally.broke_shear);
+        if (b.breaks) b.breaks->push_back({k, fail_n ? BreakMode::tension : BreakMode::shear});
         if constexpr (Release)  // the gap at bonding, gap0 = 2(|r_c1| − r_i), as the overlap the contact starts from
           h[kReference] = std::min(0.0, 2.0 * (Eigen::Map<const Vec>(h + kRc1).norm() - p.r[i]));
         h[kBeta] = 0.0;
