@@ -50,12 +50,13 @@ void serialize_record(Archive& ar, RunRecord& rec) {
   string_map(ar, "series_units", rec.series_units, [&](std::string& v) { ar.text(v); });
   string_map(ar, "attr_units", rec.attr_units, [&](std::string& v) { ar.text(v); });
   Archive::Name n(ar, "snapshots");
-  const uint64_t k = ar.count(rec.snapshots.size(), sizeof(int32_t) + sizeof(int64_t) + 5 * sizeof(uint64_t));
+  const uint64_t k = ar.count(rec.snapshots.size(), sizeof(int32_t) + sizeof(int64_t) + 6 * sizeof(uint64_t));
   if (ar.loading()) rec.snapshots.assign(k, Snapshot{});
   for (Snapshot& s : rec.snapshots) {
     ar.value_as<int32_t>("dim", s.dim), ar.value_as<int64_t>("step", s.step), ar.value("time", s.time);
     ar.array("x", s.x), ar.array("r", s.r), ar.array("v", s.v);
     string_map(ar, "fields", s.fields, [&](std::vector<double>& v) { ar.array("values", v); });
+    ar.array("broken", s.broken);
   }
   ar.end_section("run record");
 }

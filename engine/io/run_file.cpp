@@ -52,6 +52,9 @@ constexpr UnitRow kStandardSeriesUnits[] = {
 constexpr UnitRow kStandardAttrUnits[] = {
     {"dim", "1"}, {"seed", "1"}, {"meta.wall_time", "s"}, {"meta.steps_total", "1"},
 };
+// The columns of /snapshots/<k>/broken, in the order written.
+constexpr std::pair<const char*, int64_t SnapshotBond::*> kBrokenColumns[] = {
+    {"i", &SnapshotBond::i}, {"j", &SnapshotBond::j}, {"mode", &SnapshotBond::mode}, {"step", &SnapshotBond::step}};
 // Snapshot datasets, and the per-particle fields demlab writes.
 constexpr UnitRow kSnapshotUnits[] = {
     {"x", "m"}, {"r", "m"}, {"v", "m/s"}, {"id", "1"}, {"material", "1"}, {"group", "1"}, {"bonds", "1"},
@@ -206,6 +209,13 @@ std::string content_digest(const RunRecord& run, const std::vector<std::string>&
     d.numbers(s.v);
     d.count(s.fields.size());
     for (const auto& [k, v] : s.fields) d.text(k), d.numbers(v);
+    // Only when there are any: a file written before snapshots held them
+    // keeps its digest.
+    if (!s.broken.empty()) {
+      d.text("broken");
+      d.count(s.broken.size());
+      d.bytes(s.broken.data(), s.broken.size() * sizeof(SnapshotBond));
+    }
   }
   return d.hex();
 }
@@ -231,6 +241,23 @@ std::string value_problem(const RunRecord& run) {
     if (s.step < 0) return where + "step " + std::to_string(s.step) + ", expected >= 0";
     for (double r : s.r)
       if (!(r > 0.0 && std::isfinite(r))) return where + "radius " + std::to_string(r) + ", expected > 0 and finite";
+  }
+  return {};
+}
+
+// What makes a snapshot's broken-bond list unusable, or "": rows out of
+// range or equal, a mode other than 0 or 1, a step after the snapshot's.
+std::string broken_problem(const Snapshot& s) {
+  const auto n = static_cast<int64_t>(s.r.size());
+  for (std::size_t m = 0; m < s.broken.size(); ++m) {
+    const SnapshotBond& b = s.broken[m];
+    const std::string row = "broken bond " + std::to_string(m) + ": ";
+    if (b.i < 0 || b.i >= n || b.j < 0 || b.j >= n || b.i == b.j)
+      return row + "particles " + std::to_string(b.i) + ", " + std::to_string(b.j) + ", expected two rows in [0, " +
+             std::to_string(n) + ")";
+    if (b.mode != 0 && b.mode != 1) return row + "mode " + std::to_string(b.mode) + ", expected 0 (tension) or 1 (shear)";
+    if (b.step < 0 || b.step > s.step)
+      return row + "step " + std::to_string(b.step) + ", expected in [0, " + std::to_string(s.step) + "] (the snapshot's)";
   }
   return {};
 }
@@ -417,8 +444,21 @@ std::vector<std::string> validate_record(const std::string& path, const RunRecor
       if (values.size() != n)
         input_error(where, "field '", name, "' has ", values.size(), " values, expected ", n);
     }
+    if (const std::string bad = broken_problem(s); !bad.empty()) input_error(where, bad);
   }
   return order;
+}
+
+// /snapshots/<k>/broken/{i,j,mode,step}: one column per member, float64 like
+// every dataset of a run file (the values are whole numbers below 2^53).
+void write_broken(const Writer& w, hid_t snap, const std::string& where, const std::vector<SnapshotBond>& broken) {
+  H5Id g = w.group(snap, "broken", where + "/broken");
+  const hsize_t m = broken.size();
+  std::vector<double> col(broken.size());
+  for (const auto& [name, member] : kBrokenColumns) {
+    for (std::size_t k = 0; k < broken.size(); ++k) col[k] = static_cast<double>(broken[k].*member);
+    w.dataset(g.get(), name, where + "/broken/" + name, col.data(), {m}, "1");
+  }
 }
 
 void write_hdf5(const std::string& tmp, const std::string& path, const RunRecord& run,
@@ -478,6 +518,7 @@ void write_hdf5(const std::string& tmp, const std::string& path, const RunRecord
           w.dataset(fields.get(), fname, where + "/fields/" + fname, values.data(), {n},
                     standard_unit(kSnapshotUnits, fname));
       }
+      if (!s.broken.empty()) write_broken(w, g.get(), where, s.broken);
     }
   }
   if (file.close() < 0) w.fail("'" + tmp + "' (closing it failed: disk full?)");
@@ -750,6 +791,35 @@ bool parse_index(const std::string& s, long& out) {
   return ec == std::errc() && p == s.data() + s.size() && out >= 0;
 }
 
+// /snapshots/<k>/broken: four columns of one length, each value a whole
+// number, checked against the snapshot (rows, modes, steps) before use.
+void read_broken(const Reader& rd, hid_t snap, const std::string& where, Snapshot& s) {
+  const std::string at = where + "/broken";
+  if (!is_group(snap, "broken")) rd.fail("'" + at + "' is not a group");
+  H5Id g(H5Gopen2(snap, "broken", H5P_DEFAULT), H5Gclose);
+  if (!g.valid()) rd.fail("cannot open group '" + at + "'");
+  bool first = true;
+  for (const auto& [name, member] : kBrokenColumns) {
+    const std::string what = at + "/" + name;
+    if (H5Lexists(g.get(), name, H5P_DEFAULT) <= 0) rd.fail("missing dataset '" + what + "'");
+    std::vector<hsize_t> dims;
+    const std::vector<double> col = rd.dataset(g.get(), name, what, dims);
+    if (dims.size() != 1) rd.fail("'" + what + "' must be 1-D");
+    if (first) s.broken.assign(col.size(), SnapshotBond{});
+    first = false;
+    if (col.size() != s.broken.size())
+      rd.fail("'" + what + "' has " + std::to_string(col.size()) + " values but '" + at + "/i' has " +
+              std::to_string(s.broken.size()) + " (one per broken bond)");
+    for (std::size_t k = 0; k < col.size(); ++k) {
+      const double v = col[k];
+      if (!(std::fabs(v) <= 9007199254740992.0 && std::floor(v) == v))
+        rd.fail("'" + what + "' value " + std::to_string(k) + " is " + std::to_string(v) + ", expected a whole number");
+      s.broken[k].*member = static_cast<int64_t>(v);
+    }
+  }
+  if (const std::string bad = broken_problem(s); !bad.empty()) rd.fail("'" + at + "': " + bad);
+}
+
 void read_snapshots(const Reader& rd, hid_t file, RunRecord& run) {
   if (H5Lexists(file, "snapshots", H5P_DEFAULT) <= 0) return;
   if (!is_group(file, "snapshots")) rd.fail("'/snapshots' is not a group");
@@ -806,6 +876,7 @@ void read_snapshots(const Reader& rd, hid_t file, RunRecord& run) {
         s.fields.emplace(fname, std::move(values));
       }
     }
+    if (H5Lexists(g.get(), "broken", H5P_DEFAULT) > 0) read_broken(rd, g.get(), where, s);
     run.snapshots.push_back(std::move(s));
   }
 }

@@ -8,7 +8,8 @@
 //                           each with a string attribute "units"
 //   /units                  one string attribute per numeric root attribute: its unit
 //   /snapshots/<k>/         optional particle snapshots: x (N×D), r (N), v (N×D),
-//                           attributes step, time
+//                           attributes step, time; broken/{i,j,mode,step} (M each)
+//                           the bonds broken by then
 //
 // Root attributes, strings unless noted:
 //   status            "complete" or "incomplete" (a failed or interrupted run)
@@ -52,8 +53,14 @@
 //   - /snapshots/<k>: k = 0, 1, ... (read in numeric order); x and v are
 //     N×dim datasets (v may be absent), r is N; per-particle scalar fields
 //     are /snapshots/<k>/fields/<name> (N); attributes step (int64), time,
-//     dim (float64).
+//     dim (float64);
+//   - /snapshots/<k>/broken (absent when no bond had broken): four 1-D
+//     float64 datasets of one length M, row m one failed bond: i and j the
+//     rows of its two particles in this snapshot (0 <= i, j < N, i != j),
+//     mode 0 (tension, R_n) or 1 (shear, R_T), step the step count after the
+//     step it failed in (<= the snapshot's step).
 #include <cstddef>
+#include <cstdint>
 #include <initializer_list>
 #include <map>
 #include <string>
@@ -61,6 +68,14 @@
 #include <vector>
 
 namespace demlab {
+
+// A bond that failed by the time of a snapshot, by the snapshot's rows.
+// Four 64-bit members, no padding: checkpoints store the array raw.
+struct SnapshotBond {
+  int64_t i, j;  // rows of the two particles in the snapshot
+  int64_t mode;  // 0 tension (R_n), 1 shear (R_T)
+  int64_t step;  // step count after the step it failed in
+};
 
 struct Snapshot {
   int dim = 3;
@@ -70,6 +85,7 @@ struct Snapshot {
   std::vector<double> r;  // N
   std::vector<double> v;  // N×dim
   std::map<std::string, std::vector<double>> fields;  // optional per-particle scalars
+  std::vector<SnapshotBond> broken;                   // in the order they failed
 };
 
 struct RunRecord {

@@ -83,6 +83,18 @@ void data_array(std::string& out, const std::string& name, const std::vector<dou
   out += "        </DataArray>\n";
 }
 
+// One integer DataArray, per_line values to a line.
+void int_array(std::string& out, const char* type, const char* name, const std::vector<long long>& v,
+               std::size_t per_line) {
+  out += std::string("        <DataArray type=\"") + type + "\" Name=\"" + name + "\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    out += i % per_line == 0 ? "          " : " ";
+    put(out, v[i]);
+    if (i % per_line == per_line - 1 || i + 1 == v.size()) out += '\n';
+  }
+  out += "        </DataArray>\n";
+}
+
 }  // namespace
 
 void write_vtu(const std::string& path, const Snapshot& s) {
@@ -96,6 +108,9 @@ void write_vtu(const std::string& path, const Snapshot& s) {
     if (values.size() != n)
       input_error("vtu file '", path, "': field '", name, "' has ", values.size(),
                   " values, expected ", n);
+  for (const SnapshotBond& b : s.broken)
+    if (b.i < 0 || b.j < 0 || static_cast<std::size_t>(b.i) >= n || static_cast<std::size_t>(b.j) >= n)
+      input_error("vtu file '", path, "': broken bond between particles ", b.i, " and ", b.j, ", expected rows below ", n);
 
   std::string out;
   out.reserve(64 * n * (3 + s.fields.size()) + 1024);
@@ -111,35 +126,41 @@ void write_vtu(const std::string& path, const Snapshot& s) {
   put(out, static_cast<long long>(s.step));
   out += "</DataArray>\n";
   out += "    </FieldData>\n";
+  const std::size_t m = s.broken.size();
   out += "    <Piece NumberOfPoints=\"" + std::to_string(n) + "\" NumberOfCells=\"" +
-         std::to_string(n) + "\">\n";
+         std::to_string(n + m) + "\">\n";
 
   out += "      <Points>\n";
   data_array(out, "", s.x, n, s.dim, 3);
   out += "      </Points>\n";
 
+  // Cells: one vertex per particle, then one line per broken bond between
+  // its two particles' centres.
   out += "      <Cells>\n";
-  out += "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) {
-    out += i % 16 == 0 ? "          " : " ";
-    put(out, static_cast<long long>(i));
-    if (i % 16 == 15 || i + 1 == n) out += '\n';
-  }
-  out += "        </DataArray>\n";
-  out += "        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) {
-    out += i % 16 == 0 ? "          " : " ";
-    put(out, static_cast<long long>(i + 1));
-    if (i % 16 == 15 || i + 1 == n) out += '\n';
-  }
-  out += "        </DataArray>\n";
-  out += "        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";  // 1 = VTK_VERTEX
-  for (std::size_t i = 0; i < n; ++i) {
-    out += i % 32 == 0 ? "          1" : " 1";
-    if (i % 32 == 31 || i + 1 == n) out += '\n';
-  }
-  out += "        </DataArray>\n";
+  std::vector<long long> cells;
+  cells.reserve(n + 2 * m);
+  for (std::size_t i = 0; i < n; ++i) cells.push_back(static_cast<long long>(i));
+  for (const SnapshotBond& b : s.broken) cells.push_back(b.i), cells.push_back(b.j);
+  int_array(out, "Int64", "connectivity", cells, 16);
+  cells.clear();
+  for (std::size_t i = 0; i < n; ++i) cells.push_back(static_cast<long long>(i + 1));
+  for (std::size_t k = 0; k < m; ++k) cells.push_back(static_cast<long long>(n + 2 * (k + 1)));
+  int_array(out, "Int64", "offsets", cells, 16);
+  cells.assign(n, 1);  // VTK_VERTEX
+  cells.resize(n + m, 3);  // VTK_LINE
+  int_array(out, "UInt8", "types", cells, 32);
   out += "      </Cells>\n";
+  // Per cell: the broken bond's mode (-1 on a particle's vertex) and the step it failed in.
+  if (m > 0) {
+    out += "      <CellData Scalars=\"bond_mode\">\n";
+    cells.assign(n, -1);
+    for (const SnapshotBond& b : s.broken) cells.push_back(b.mode);
+    int_array(out, "Int64", "bond_mode", cells, 32);
+    cells.assign(n, -1);
+    for (const SnapshotBond& b : s.broken) cells.push_back(b.step);
+    int_array(out, "Int64", "bond_step", cells, 16);
+    out += "      </CellData>\n";
+  }
 
   out += "      <PointData Scalars=\"radius\"";
   if (!s.v.empty()) out += " Vectors=\"velocity\"";

@@ -9,7 +9,11 @@
 // e.g. Glyph with "cell" data, work), the points (z = 0 in 2D), and point
 // data: "radius" [m], "velocity" [m/s] (3 components, z = 0 in 2D; left out
 // when the snapshot has no velocities) and every scalar field of the
-// snapshot. The files are ASCII with shortest round-trip decimal numbers:
+// snapshot. The snapshot's broken bonds follow the particles' vertices as
+// line cells between the two centres, with cell data "bond_mode" (0 tension,
+// 1 shear; -1 on the particles' vertex cells) and "bond_step" (the step
+// count after the step it failed in; -1 on vertices): in ParaView, Threshold
+// bond_mode >= 0 shows the cracks. The files are ASCII with shortest round-trip decimal numbers:
 // bigger than base64, but readable, diffable and exact (non-finite values
 // are written as nan / inf / -inf).
 //

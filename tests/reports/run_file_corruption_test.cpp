@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -59,7 +60,11 @@ std::string difference(const RunRecord& a, const RunRecord& b) {
   for (std::size_t k = 0; k < a.snapshots.size(); ++k) {
     const Snapshot &s = a.snapshots[k], &t = b.snapshots[k];
     if (s.dim != t.dim || s.step != t.step || !same_bits(s.time, t.time) || !same_values(s.x, t.x) ||
-        !same_values(s.r, t.r) || !same_values(s.v, t.v) || s.fields.size() != t.fields.size())
+        !same_values(s.r, t.r) || !same_values(s.v, t.v) || s.fields.size() != t.fields.size() ||
+        s.broken.size() != t.broken.size() ||
+        !std::equal(s.broken.begin(), s.broken.end(), t.broken.begin(), [](const SnapshotBond& x, const SnapshotBond& y) {
+          return x.i == y.i && x.j == y.j && x.mode == y.mode && x.step == y.step;
+        }))
       return "snapshot " + std::to_string(k);
     for (const auto& [name, f] : s.fields)
       if (!t.fields.count(name) || !same_values(f, t.fields.at(name))) return "snapshot field " + name;

@@ -61,6 +61,7 @@ inline RunRecord small_uniaxial_run(int dim) {
   r.set_meta("porosity", 0.16);
   r.snapshots.push_back(small_snapshot(dim, 40, 0, false));
   r.snapshots.push_back(small_snapshot(dim, 40, 5000, false));
+  r.snapshots.back().broken = {{3, 4, 0, 1200}, {10, 17, 1, 3100}, {22, 9, 0, 4999}};  // /snapshots/1/broken
   return r;
 }
 

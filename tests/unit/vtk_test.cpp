@@ -231,5 +231,36 @@ TEST_F(VtkTest, WriteVtkSeriesAtOnce) {
   EXPECT_EQ(count(slurp(empty), "<DataSet "), 0u);
 }
 
+// Broken bonds as line cells after the particles' vertices: 7 discs, bonds
+// 1–2 (tension, step 30) and 5–3 (shear, step 44) broken.
+TEST_F(VtkTest, BrokenBondsAreLineCellsWithTheirModeAndStep) {
+  Snapshot s = snap2d(7, 0.25);
+  s.step = 50;
+  s.broken = {{1, 2, 0, 30}, {5, 3, 1, 44}};
+  const std::string p = path("b.vtu");
+  write_vtu(p, s);
+  const std::string text = slurp(p);
+  EXPECT_EQ(xml_problem(text), "");
+  EXPECT_NE(text.find("NumberOfPoints=\"7\""), std::string::npos);
+  EXPECT_NE(text.find("NumberOfCells=\"9\""), std::string::npos);
+  const auto conn = numbers_after(text, "Name=\"connectivity\"");
+  ASSERT_EQ(conn.size(), 11u);  // 7 vertices + 2 lines of 2 points
+  EXPECT_EQ(std::vector<double>(conn.begin() + 7, conn.end()), (std::vector<double>{1, 2, 5, 3}));
+  const auto off = numbers_after(text, "Name=\"offsets\"");
+  ASSERT_EQ(off.size(), 9u);
+  EXPECT_EQ(off[7], 9.0);
+  EXPECT_EQ(off[8], 11.0);
+  std::vector<double> types(7, 1.0);  // VTK_VERTEX
+  types.push_back(3.0), types.push_back(3.0);  // VTK_LINE
+  EXPECT_EQ(numbers_after(text, "Name=\"types\""), types);
+  std::vector<double> mode(7, -1.0), step(7, -1.0);
+  mode.push_back(0), mode.push_back(1), step.push_back(30), step.push_back(44);
+  EXPECT_EQ(numbers_after(text, "Name=\"bond_mode\""), mode);
+  EXPECT_EQ(numbers_after(text, "Name=\"bond_step\""), step);
+
+  s.broken[1].j = 7;  // no such particle
+  EXPECT_THROW(write_vtu(path("bad.vtu"), s), InputError);
+}
+
 }  // namespace
 }  // namespace demlab
