@@ -51,11 +51,19 @@ void ProgressLine::update(double fraction, const std::string& label) {
   if (line.size() < width_) line.append(width_ - line.size(), ' ');
   width_ = os.str().size();
   std::cerr << '\r' << line << std::flush;
+  visible_ = true;
 }
 
 void ProgressLine::finish() {
-  if (on_ && shown_) std::cerr << '\n';
+  if (on_ && visible_) std::cerr << '\n';
   shown_ = false;
+  visible_ = false;
+}
+
+void ProgressLine::clear() {
+  if (!on_ || !visible_) return;
+  std::cerr << '\r' << std::string(width_, ' ') << '\r' << std::flush;
+  visible_ = false;
 }
 
 // ETA per phase: a phase starts when the label's first word changes or the fraction drops.

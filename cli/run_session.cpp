@@ -207,6 +207,7 @@ void RunSession::check_inputs() {
   stem_ = fs::path(r_.protocol).stem().string();
   if (r_.out.empty()) r_.out = stem_ + ".h5";
   check_writable_folder(r_.out, "--out");
+  if (!r_.vtk.empty()) VtkSeriesWriter(r_.vtk, stem_);  // creates the folder now: a bad one stops before any work
   // The material the protocol will read (demlab.material): missing or malformed is bad input.
   if (const std::string mpath = lua::material_path(r_.material); !mpath.empty()) read_material_file(mpath);
 }
@@ -300,11 +301,7 @@ void RunSession::fail(const std::string& why) {
 void RunSession::run_protocol() {
   ProgressLine line(ctx_);
   ctx_.progress = [&line](double f, const std::string& label) { line.update(f, label); };
-  std::unique_ptr<VtkSeriesWriter> vtk_writer;
-  if (!r_.vtk.empty()) {
-    vtk_writer = std::make_unique<VtkSeriesWriter>(r_.vtk, stem_);
-    ctx_.vtk_writer = [&vtk_writer](const Snapshot& s) { vtk_writer->add(s); };
-  }
+  ctx_.before_output = [&line] { line.clear(); };
   const auto t0 = Clock::now();
   std::string failure;
   try {
@@ -336,6 +333,8 @@ void RunSession::run_protocol() {
   }
   if (lua::interrupt_requested()) signal_ = lua::interrupt_signal();
   line.finish();
+  ctx_.progress = nullptr;  // they refer to the line, which ends here
+  ctx_.before_output = nullptr;
   seconds_ = std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
@@ -361,6 +360,7 @@ void RunSession::write() {
     if (!stopped) throw RunFailed(closing);
   }
   if (!stopped) std::cerr << "demlab run: " << closing << "\n";
+  write_vtk();
   if (ck_ && ck_->written() > 0)
     std::cerr << "demlab run: " << ck_->written() << " checkpoint(s) written; the last: " << ck_->last_written()
               << " at step " << ck_->last_written_step() << ", " << ck_->last_size() << " bytes ("
@@ -369,6 +369,28 @@ void RunSession::write() {
   if (signal_) throw Interrupted(signal_, closing);  // as a shell reports it
   if (failed_) throw RunFailed(closing);
   remove_checkpoint();
+}
+
+// The VTK series is written from the record when the protocol has ended, so
+// that the snapshots a protocol dropped again (demlab.uniaxial keeps its peak
+// and thins its snapshots to the test's actual length) never reach the folder,
+// and a restarted run writes the folder of the uninterrupted one.
+void RunSession::write_vtk() const {
+  if (r_.vtk.empty()) return;
+  const auto& snaps = ctx_.record.snapshots;
+  try {
+    const std::string pvd = write_vtk_series(r_.vtk, stem_, snaps);
+    if (snaps.empty()) {
+      std::cerr << "demlab run: warning: --vtk " << r_.vtk << ": the protocol took no snapshot (sim:snapshot), so "
+                << pvd << " lists none\n";
+      return;
+    }
+    std::string steps;
+    for (const Snapshot& s : snaps) steps += (steps.empty() ? "" : ", ") + std::to_string(s.step);
+    std::cerr << "demlab run: wrote " << snaps.size() << " VTK snapshot(s) to " << pvd << " (steps " << steps << ")\n";
+  } catch (const std::exception& e) {
+    std::cerr << "demlab run: warning: cannot write the VTK series: " << e.what() << "\n";
+  }
 }
 
 // A complete run file makes the checkpoint it was written beside a stale copy of the same run.

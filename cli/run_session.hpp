@@ -10,7 +10,8 @@
 //   check_set_names        --set against the protocol's parameters (cli/protocol_check.hpp)
 //   stamp_record           provenance and the run's settings in the record
 //   run_protocol           the Lua run under the signal guard, its failure turned into the record's error
-//   write                  the run file, complete or marked incomplete, and the closing lines
+//   write                  the run file, complete or marked incomplete, the VTK series of its
+//                          snapshots (--vtk), and the closing lines
 //
 // The file is written whatever happens once the protocol has started: status
 // "complete" only when the script ran to its end, otherwise "incomplete" with
@@ -66,6 +67,7 @@ class RunSession {
   std::string with_checkpoint(const std::string& msg) const;
   void fail(const std::string& why);  // the run failed: the record says so
   void remove_checkpoint() const;
+  void write_vtk() const;  // --vtk: the record's snapshots, once the protocol has ended
 
   RunRequest r_;
   std::string stem_;  // the protocol's file name without .lua

@@ -576,6 +576,27 @@ int open_module(lua_State* L) {
   return 1;
 }
 
+// print, with the progress line cleared first (RunContext::before_output), so
+// that a protocol's line never lands on top of the bar. Not guarded: it only
+// calls the original print (its upvalue), which raises Lua errors itself.
+int print_clearing(lua_State* L) {
+  if (const RunContext& rc = context(L); rc.before_output) rc.before_output();
+  lua_pushvalue(L, lua_upvalueindex(1));
+  lua_insert(L, 1);
+  lua_call(L, lua_gettop(L) - 1, 0);
+  return 0;
+}
+
+void wrap_print(lua_State* L) {
+  lua_getglobal(L, "print");
+  if (!lua_isfunction(L, -1)) {
+    lua_pop(L, 1);
+    return;
+  }
+  lua_pushcclosure(L, print_clearing, 1);
+  lua_setglobal(L, "print");
+}
+
 }  // namespace
 
 std::string material_path(const std::string& spec) {
@@ -588,6 +609,7 @@ void open_demlab(lua_State* L, RunContext* ctx) {
   register_simulation(L);
   luaL_requiref(L, "demlab", open_module, 1);  // package.loaded.demlab and the global
   lua_pop(L, 1);
+  wrap_print(L);
   if (ctx->checkpoint) Checkpointing::install(L);  // journal every engine call
 }
 

@@ -490,7 +490,9 @@ int pair_gaps(lua_State* L, Simulation<D>& s) {
   return 1;
 }
 
-// sim:snapshot() appends the particles to the run record (and writes VTK with --vtk).
+// sim:snapshot() appends the particles and the bonds broken so far to the run
+// record; returns how many snapshots it holds (--vtk writes them all when the
+// protocol ends, so a snapshot dropped again never reaches the folder).
 template <int D>
 int snapshot(lua_State* L, Simulation<D>& s) {
   const auto& p = s.particles();
@@ -504,10 +506,26 @@ int snapshot(lua_State* L, Simulation<D>& s) {
     bonds[g.j] += 1.0;
   }
   if (s.thermal()) add_thermal_fields(snap, *s.thermal());  // temperature, wear, tool (§3.8)
+  add_broken_bonds(snap, p, s.broken_bonds());
   RunContext& rc = context(L);
-  if (rc.vtk_writer) rc.vtk_writer(snap);
   rc.record.snapshots.push_back(std::move(snap));
   lua_pushinteger(L, static_cast<lua_Integer>(rc.record.snapshots.size()));
+  return 1;
+}
+
+// sim:drop_snapshot(k) removes the record's snapshot k (1-based, as counted
+// by sim:snapshot's return value) again: a protocol that keeps the specimen at
+// its peak so far, or thins its snapshots to fit a test of unknown length.
+// A method of the simulation, not of demlab, so that the checkpoint journal
+// replays it with sim:snapshot. Returns how many snapshots remain.
+template <int D>
+int drop_snapshot(lua_State* L, Simulation<D>&) {
+  const lua_Integer k = luaL_checkinteger(L, 2);
+  auto& snaps = context(L).record.snapshots;
+  if (k < 1 || k > static_cast<lua_Integer>(snaps.size()))
+    input_error("drop_snapshot: index ", k, " out of range: the record holds ", snaps.size(), " snapshot(s)");
+  snaps.erase(snaps.begin() + (k - 1));
+  lua_pushinteger(L, static_cast<lua_Integer>(snaps.size()));
   return 1;
 }
 
@@ -612,6 +630,7 @@ const SimMethod kMethods[] = {
     method<max_overlap<2>, max_overlap<3>>("max_overlap"),
     method<pair_gaps<2>, pair_gaps<3>>("pair_gaps"),
     method<snapshot<2>, snapshot<3>>("snapshot"),
+    method<drop_snapshot<2>, drop_snapshot<3>>("drop_snapshot"),
 };
 
 }  // namespace

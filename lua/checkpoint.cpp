@@ -401,7 +401,7 @@ void Checkpointing::write(lua_State* L, const CallPosition& pos, uint32_t name, 
   }
   // where the protocol stands
   w.put<uint64_t>(entries_), w.put(name), w.put(args), w.put<uint8_t>(pos.kind), w.put<int64_t>(pos.done);
-  w.put<int64_t>(rc.steps), w.put<int32_t>(rc.vtk_count), w.put<uint64_t>(rc.rows());
+  w.put<int64_t>(rc.steps), w.put<uint64_t>(rc.rows());
   w.put<double>(elapsed_saved_ + std::chrono::duration<double>(t0 - start_).count());
   w.vec(journal_);
   save_record(w, rc.record);
@@ -481,7 +481,6 @@ Checkpointing Checkpointing::read(const std::string& file) {
   c.switch_pos_.done = r.get<int64_t>();
   if (c.switch_pos_.kind > CallPosition::kRunUntil || c.switch_pos_.done < 0) r.fail("damaged position");
   c.steps_saved_ = r.get<int64_t>();
-  c.vtk_saved_ = r.get<int32_t>();
   c.rows_saved_ = r.get<uint64_t>();
   c.elapsed_saved_ = r.get<double>();
   c.journal_ = r.vec<uint8_t>();
@@ -526,11 +525,6 @@ void Checkpointing::restore(lua_State* L) {
   rc.record = std::move(record_saved_);
   rc.set_rows(rows_saved_);
   rc.steps = steps_saved_;
-  rc.vtk_count = vtk_saved_;
-  // --vtk: the snapshots taken before the checkpoint again, so that the .vtu
-  // files and the .pvd index are those of the uninterrupted run
-  if (rc.vtk_writer)
-    for (const Snapshot& s : rc.record.snapshots) rc.vtk_writer(s);
   restart_pending_ = false;
   resume_ = switch_pos_;
   resume_set_ = true;

@@ -149,7 +149,6 @@ class Checkpointing {
   RunRecord record_saved_;
   size_t rows_saved_ = 0;
   int64_t steps_saved_ = 0;
-  int vtk_saved_ = 0;
   double elapsed_saved_ = 0.0;
   std::vector<std::pair<int, std::vector<uint8_t>>> sims_saved_;  // serial, state
   std::vector<int> sims_dim_;

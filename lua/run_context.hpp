@@ -25,7 +25,8 @@ struct RunContext {
   std::vector<std::string> declared;        // parameter names declared by demlab.params()
   uint64_t seed = 1;                        // --seed
   std::string material;                     // --material FILE or name; "" = the embedded default
-  std::string vtk_dir;                      // --vtk DIR; "" = no VTK output
+  std::string vtk_dir;                      // --vtk DIR; "" = no VTK output (the driver writes the
+                                            // record's snapshots there when the protocol ends)
   std::string protocol_path;
   // The sandbox (lua/sandbox.hpp): on for `demlab run` unless --unsafe-lua.
   // readable_dirs: where demlab's file-reading functions may read (empty: anywhere).
@@ -36,11 +37,10 @@ struct RunContext {
   // "step S: particle P ... non-finite ..."); "" if none. Kept even when the
   // protocol catches the Lua error, so such a run is never marked complete.
   std::string divergence;
-  int vtk_count = 0;                        // VTK snapshots written
   // Called by demlab.progress(fraction, label); fraction in [0, 1] or < 0 if unknown.
   std::function<void(double fraction, const std::string& label)> progress;
-  // Called for every snapshot when VTK output is on (set by the driver).
-  std::function<void(const Snapshot&)> vtk_writer;
+  // Called before the protocol prints (Lua's print): clears the progress line.
+  std::function<void()> before_output;
 
   // Appends one row; columns absent from the row get NaN, new columns are
   // back-filled with NaN, so all series keep one length.

@@ -38,7 +38,8 @@ function lab.parameters(overrides)
     qs_unbalanced = 0.05,   -- certificate threshold on the mean unbalanced-force ratio
     rerun_half = false,     -- rerun the loading at V/2 and compare the peaks
     qs_tolerance = 0.05,    -- allowed relative peak difference of the V/2 rerun
-    snapshots = 0,          -- particle snapshots during loading (written as VTK with --vtk)
+    snapshots = 0,          -- particle snapshots spread over the loading, plus the start and the end;
+                            -- 0: the start, the peak and the end (all written as VTK with --vtk); -1: none
   }
   for k, v in pairs(overrides or {}) do p[k] = v end
   return p
@@ -61,10 +62,10 @@ function lab.prepare(P, mat)
   return spec, {compaction = comp, dissipation = diss, gap = gap, core = core}
 end
 
-local function load(spec, P, V, record, label)
+local function load(spec, P, V, record, label, duration)
   return uniaxial.load(spec, {mode = P.test, boundary = P.boundary, velocity = V, stop_fraction = P.stop_fraction,
     strain_limit = P.strain_limit, rows = P.rows, damping = P.damping, record = record,
-    snapshots = record and P.snapshots or 0, label = label})
+    snapshots = record and P.snapshots or 0, label = label, duration = duration})
 end
 
 -- The full test. P: the parameters (from demlab.params(lab.parameters{...})).
@@ -89,7 +90,8 @@ function lab.check(P)
   need(P.damping >= 0 and P.damping < 1, "damping", "a local damping coefficient in [0, 1)")
   need(P.qs_unbalanced > 0, "qs_unbalanced", "> 0")
   need(P.qs_tolerance > 0, "qs_tolerance", "> 0")
-  need(P.snapshots >= 0, "snapshots", ">= 0")
+  need(P.snapshots >= -1 and P.snapshots == math.floor(P.snapshots), "snapshots",
+    "a whole number: N > 0 spread over the test, 0 the start, the peak and the end, -1 none")
   need(P.boundary == "" or P.boundary == "walls" or P.boundary == "clamps", "boundary", "'', 'walls' or 'clamps'")
   P.n = math.tointeger(P.n)
 end
@@ -113,14 +115,14 @@ function lab.uniaxial(P)
   local qs = quasistatic.velocity(spec, {mode = P.test, kappa = P.kappa, length = hi[a] - lo[a], area = area,
     strain_expected = P.strain_limit > 0 and P.strain_limit or 0})
   demlab.meta("velocity", qs.V, "m/s")
-  local res = load(spec, P, qs.V, true)
+  local res = load(spec, P, qs.V, true, nil, qs.duration)
   uniaxial.record_summary(res)
   local cert = quasistatic.certify(res, {unbalanced = P.qs_unbalanced})
   local out = {spec = spec, prep = prep, qs = qs, result = res, certificate = cert}
   if P.rerun_half then
     util.say("lab", "rerun at V/2 on the same specimen (same seed, prepared again)")
     local spec2 = lab.prepare(P, mat)
-    local res2 = load(spec2, P, qs.V / 2, false, P.test .. " (V/2)")
+    local res2 = load(spec2, P, qs.V / 2, false, P.test .. " (V/2)", 2 * qs.duration)
     out.half = res2
     out.half_check = quasistatic.compare_half(res, res2, P.qs_tolerance)
   end

@@ -37,7 +37,9 @@ U.defaults = {
   record = true,          -- write rows to the run record (false: keep them in the result only)
   damping = 0.7,          -- local damping coefficient during loading
   overlap_bound = 0,      -- flag overlaps deeper than this [m]; 0: Gap_c of the gap check, if any
-  snapshots = 0,          -- particle snapshots over the test (plus one at the start and one at the end when > 0)
+  snapshots = 0,          -- particle snapshots spread over the test, plus one at the start and one at the end;
+                          -- 0: the start, the peak and the end; -1: none
+  duration = 0,           -- expected test duration [s] (eq. 75, demlab.quasistatic.velocity); 0: 3 sigma/E L0 / (2 V)
   label = "",             -- progress-line label; "": the mode
   ramp = 5,               -- boundaries accelerate from 0 to V over this many P-wave transits of L0
 }
@@ -74,6 +76,99 @@ local function add_probes(sim, b, a, gauges, ring)
   for _, q in ipairs{"kinetic", "elastic", "dissipated", "external"} do add("e_" .. q, {kind = "energy", name = q}) end
   add("overlap", {kind = "max_overlap"})
   return P, order
+end
+
+-- eq. 75: the expected duration of a test whose two boundaries move at V
+-- each over L0, to the strain 3 σ/E of the targets (strain_peak = σ/E), as
+-- demlab.quasistatic.velocity's default [s].
+function U.expected_duration(strain_peak, L0, V)
+  return 3 * strain_peak * L0 / (2 * V)
+end
+
+-- The progress fraction of a test at time t since loading began, of the
+-- expected duration T (eq. 75): t / T, linear in time so that the ETA holds
+-- while the test runs as expected. Past the peak, the stress falling to the
+-- stop (soft: 0 at the peak, 1 at stop_fraction of it) takes the rest from
+-- the fraction reached at the peak (at_peak), so the bar ends at 1 whether
+-- the test ends before T (an uncalibrated material peaks far earlier than
+-- its targets say) or after it.
+function U.progress_fraction(t, T, at_peak, soft)
+  local f = math.min(1, t / T)
+  if at_peak and soft and soft > 0 then f = math.max(f, at_peak + (1 - at_peak) * math.min(1, soft)) end
+  return math.min(1, math.max(0, f))
+end
+
+-- n of the indices 1..K, evenly spread (all of them when K <= n).
+function U.pick_evenly(K, n)
+  local out = {}
+  if K <= n then
+    for k = 1, K do out[k] = k end
+    return out
+  end
+  for j = 1, n do out[j] = math.max(1, math.floor(j * (K + 1) / (n + 1))) end
+  return out
+end
+
+-- The snapshots of a test. How long the test lasts is only known once it has
+-- ended (eq. 75's duration comes from the material's targets, and a test can
+-- stop at a twentieth of it), so n > 0 snapshots are taken every `spacing`
+-- steps, starting at the record interval; when 2n are held, every other one
+-- is dropped (sim:drop_snapshot) and the spacing doubles, and at the end n of
+-- them, evenly spread over the test, are kept. At most 2n + 2 snapshots are
+-- held at once. n = 0: the start, the peak so far (each new peak replaces the
+-- last) and the end.
+local function snapshot_plan(sim, n, every)
+  local plan = {held = {}, spacing = every, next = every, peak = nil}
+  -- Drops the record's snapshots at the indices in gone (those of held or
+  -- the peak), last first; the survivors' indices move down past them.
+  local function drop(gone)
+    table.sort(gone, function(x, y) return x > y end)
+    for _, k in ipairs(gone) do sim:drop_snapshot(k) end
+    local function moved(k)
+      local below = 0
+      for _, g in ipairs(gone) do if g < k then below = below + 1 end end
+      return k - below
+    end
+    local kept, is_gone = {}, {}
+    for _, g in ipairs(gone) do is_gone[g] = true end
+    for _, h in ipairs(plan.held) do if not is_gone[h] then kept[#kept + 1] = moved(h) end end
+    plan.held = kept
+    if plan.peak then plan.peak = not is_gone[plan.peak] and moved(plan.peak) or nil end
+  end
+  function plan.start() sim:snapshot() end
+  -- After each record row: taken steps so far, and whether the row is a new peak.
+  function plan.row(taken, new_peak)
+    if n == 0 then
+      if new_peak then
+        if plan.peak then drop{plan.peak} end
+        plan.peak = sim:snapshot()
+      end
+      return
+    end
+    if taken < plan.next then return end
+    plan.held[#plan.held + 1] = sim:snapshot()
+    plan.next = taken + plan.spacing
+    if #plan.held == 2 * n then  -- drop the 1st, 3rd, ...: the rest are twice as far apart
+      local gone = {}
+      for i = 1, #plan.held, 2 do gone[#gone + 1] = plan.held[i] end
+      drop(gone)
+      plan.spacing = 2 * plan.spacing
+      plan.next = taken + plan.spacing
+    end
+  end
+  -- After the last row: n of the held ones, evenly spread, then the end.
+  function plan.finish(last_row_is_peak)
+    if n > 0 then
+      local chosen, gone = {}, {}
+      for _, j in ipairs(U.pick_evenly(#plan.held, n)) do chosen[j] = true end
+      for j, h in ipairs(plan.held) do if not chosen[j] then gone[#gone + 1] = h end end
+      drop(gone)
+    elseif plan.peak and last_row_is_peak then
+      drop{plan.peak}  -- the end shows the same state
+    end
+    sim:snapshot()
+  end
+  return plan
 end
 
 -- Runs the test on a bonded specimen. Returns the result: peak (signed
@@ -172,7 +267,8 @@ function U.load(spec, opts)
   local steps_to_peak = strain_peak * L0 / (2 * V * dt)
   local every = math.max(1, math.floor(steps_to_peak / o.rows))
   local max_steps = o.max_steps > 0 and o.max_steps or math.ceil(4 * strain_limit * L0 / (2 * V * dt))
-  local snap_every = o.snapshots > 0 and math.max(1, math.floor(strain_limit * L0 / (2 * V * dt) / o.snapshots)) or 0
+  -- eq. 75: the expected duration, for the progress line (and its ETA)
+  local duration = o.duration > 0 and o.duration or U.expected_duration(strain_peak, L0, V)
   local label = o.label ~= "" and o.label or o.mode
   if o.record then demlab.units{force_axial = "N", overlap_max = "m"} end  -- the standard series have theirs
   -- a boundary started at V at once sends a stress step √(ρK) V through the
@@ -201,8 +297,11 @@ function U.load(spec, opts)
   local stop = "max_steps"
   local taken = 0
   local ramp_every = math.max(1, math.min(every, math.floor(ramp_steps / 20)))
-  local next_snap, next_progress = snap_every, 0
-  if snap_every > 0 then sim:snapshot() end  -- the specimen as loading starts
+  local next_progress = 0
+  local snaps = o.record and o.snapshots >= 0 and snapshot_plan(sim, o.snapshots, every) or
+    {start = function() end, row = function() end, finish = function() end}  -- none asked, or a result-only run
+  snaps.start()  -- the specimen as loading starts
+  local peak_t = nil  -- progress fraction at the peak
   while taken < max_steps do
     local chunk = every
     if taken < ramp_steps then
@@ -243,27 +342,20 @@ function U.load(spec, opts)
     res.time[k], res.bonds_intact[k] = row.time, row.bonds_intact
     res.broken_tension[k], res.broken_shear[k] = row.broken_tension, row.broken_shear
     local mag = tension and sigma or -sigma
-    if mag > peak then peak, peak_strain, peak_row = mag, eps, k end
-    if snap_every > 0 and taken >= next_snap then
-      sim:snapshot()
-      next_snap = next_snap + snap_every
-    end
+    local new_peak = mag > peak
+    if new_peak then peak, peak_strain, peak_row = mag, eps, k end
+    snaps.row(taken, new_peak)
+    if new_peak then peak_t = U.progress_fraction(row.time, duration) end
     if taken >= next_progress then
       next_progress = taken + 5 * every
-      -- progress: up to 0.6 while rising towards the target peak strain, the
-      -- rest as the stress falls from the peak to stop_fraction of it
-      local f = 0.6 * math.min(1, math.abs(eps) / strain_peak)
-      if peak > 0 and mag < 0.98 * peak then
-        f = math.max(f, 0.6 + 0.4 * util.clamp((peak - mag) / ((1 - o.stop_fraction) * peak), 0, 1))
-      end
-      f = math.max(f, math.abs(eps) / strain_limit)
-      demlab.progress(math.min(1, f),
+      local soft = peak > 0 and mag < 0.98 * peak and (peak - mag) / ((1 - o.stop_fraction) * peak) or 0
+      demlab.progress(U.progress_fraction(row.time, duration, peak_t, soft),
         string.format("%s: strain %.3e, stress %s (peak %s)", label, eps, util.si(sigma, "Pa"), util.si(peak, "Pa")))
     end
     if peak > 0 and k > peak_row and mag < o.stop_fraction * peak then stop = "softened"; break end
     if math.abs(eps) >= strain_limit then stop = "strain_limit"; break end
   end
-  if o.snapshots > 0 then sim:snapshot() end
+  snaps.finish(peak_row == #res.strain)
   for _, id in ipairs(probe_order) do sim:remove_probe(id) end
   local n = #res.strain
   res.rows, res.steps, res.stop = n, taken, stop
