@@ -91,14 +91,24 @@ void draw(const Figure& fig, const std::string& dir, const std::string& gnuplot)
   for (const PlotSeries& s : fig.series) {
     if (s.x.size() != s.y.size())
       input_error("figure '", fig.name, "': series '", s.title, "' has ", s.x.size(), " x but ", s.y.size(), " y values");
+    for (const auto& col : s.more)
+      if (col.size() != s.x.size())
+        input_error("figure '", fig.name, "': series '", s.title, "' has a column of ", col.size(), " values for ",
+                    s.x.size(), " points");
     bool finite = false;
     for (std::size_t i = 0; i < s.x.size(); ++i) finite = finite || (std::isfinite(s.x[i]) && std::isfinite(s.y[i]));
     if (!finite) continue;
     dat << "# " << s.title << "\n";
-    for (std::size_t i = 0; i < s.x.size(); ++i) dat << number(s.x[i]) << ' ' << number(s.y[i]) << '\n';
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      dat << number(s.x[i]) << ' ' << number(s.y[i]);
+      for (const auto& col : s.more) dat << ' ' << number(col[i]);
+      dat << '\n';
+    }
     dat << "\n\n";
+    std::string columns = "1:2";
+    for (std::size_t c = 0; c < s.more.size(); ++c) columns += ":" + std::to_string(c + 3);
     plot << (block ? ", \\\n     " : "plot ") << gnuplot_quote(fig.name + ".dat") << " index " << block
-         << " using 1:2" << (s.y2 ? " axes x1y2" : "") << " with " << s.style << " title " << gnuplot_quote(s.title)
+         << " using " << columns << (s.y2 ? " axes x1y2" : "") << " with " << s.style << " title " << gnuplot_quote(s.title)
          << " noenhanced";
     ++block;
   }

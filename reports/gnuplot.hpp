@@ -26,6 +26,9 @@ struct PlotSeries {
   std::vector<double> x, y;        // NaN values are gaps
   std::string style = "points pt 7 ps 0.8";  // gnuplot "with" clause
   bool y2 = false;                 // against the right-hand axis
+  // Further columns (3, 4, ...), each of x.size() values, for styles that
+  // take them: `circles` (x y radius), `vectors` (x y dx dy).
+  std::vector<std::vector<double>> more;
 };
 
 struct Figure {

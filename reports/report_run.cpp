@@ -3,6 +3,7 @@
 
 #include "engine/core/error.hpp"
 #include "reports/report_parts.hpp"
+#include "reports/specimen.hpp"
 
 namespace demlab::report {
 namespace {
@@ -34,7 +35,10 @@ ReportResult write_run_report(const ReportRequest& req) {
   const RunRecord& run = *used[0];
   res.runs_used = 1;
 
-  const auto figures = run_figures(run, p, "", req.options.width, req.options.height);
+  auto figures = run_figures(run, p, "", req.options.width, req.options.height);
+  // The specimen after the test, from the last snapshot (docs/running.md "Seeing the specimen").
+  const auto picture = specimen_picture(run, "specimen", req.options.width, req.options.height);
+  if (picture) figures.push_back(picture->figure);
   res.figures = draw_all(figures, req.out_dir, req.options.gnuplot);
 
   nlohmann::json j = run_json(p);
@@ -50,6 +54,8 @@ ReportResult write_run_report(const ReportRequest& req) {
   nlohmann::json figs = nlohmann::json::array();
   for (const Figure& f : figures) figs.push_back(f.name + ".png");
   j["figures"] = figs;
+  if (picture) j["specimen"] = {{"figure", "specimen.png"}, {"broken_tension_drawn", picture->tension},
+                                {"broken_shear_drawn", picture->shear}};
 
   std::string md;
   md += "# Run report: " + std::filesystem::path(p.source).filename().string() + "\n\n";
@@ -82,7 +88,8 @@ ReportResult write_run_report(const ReportRequest& req) {
     md += "\n";
   }
   md += "## Figures\n\n";
-  for (const Figure& f : figures) md += md_figure(f.name + ".png", f.title);
+  for (const Figure& f : figures) md += md_figure(f.name + ".png", picture && f.name == picture->figure.name ? picture->caption : f.title);
+  if (!picture) md += "No specimen picture: the run file holds no snapshot.\n\n";
   if (!p.params.empty()) {
     md += "## Micro parameters\n\n| parameter | value |\n|---|---|\n";
     for (const auto& [k, v] : p.params) md += "| " + k + " | " + num(v, 8) + " |\n";

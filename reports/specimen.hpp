@@ -1,0 +1,28 @@
+#pragma once
+// The picture of the specimen after the test, from a run file's last
+// snapshot: where it cracked and how. 2D: every disc drawn to scale (gnuplot
+// `with circles`, equal axes), grey; each broken bond a segment between its
+// two centres, red for tension (R_n), blue for shear (R_T). 3D: a section
+// through the loading axis (the plane through the particles' centroid normal
+// to y): the spheres the plane cuts, drawn as the circles it cuts them in,
+// and the broken bonds whose two centres lie within one mean diameter of the
+// plane, projected on it. The caption says which, and the counts.
+#include <optional>
+#include <string>
+
+#include "engine/io/run_file.hpp"
+#include "reports/gnuplot.hpp"
+
+namespace demlab::report {
+
+struct SpecimenPicture {
+  Figure figure;
+  std::string caption;      // what is drawn: the snapshot, 2D discs or the 3D section, the counts
+  long tension = 0, shear = 0;  // broken bonds drawn, by mode
+};
+
+// nullopt when the run file holds no snapshot (written before every run took
+// one, or by a protocol of one's own that takes none).
+std::optional<SpecimenPicture> specimen_picture(const RunRecord& run, const std::string& name, int width, int height);
+
+}  // namespace demlab::report
