@@ -512,8 +512,9 @@ int read_run(lua_State* L) {
   return 1;
 }
 
-// demlab.read_snapshot(path, k) -> {step, time, dim, r, x, v, fields = {name = {...}}}: snapshot k
-// (0-based; -1 the last, -2 the one before, ...) of a run file; x and v are flat, N × dim row-major.
+// demlab.read_snapshot(path, k) -> {step, time, dim, r, x, v, fields = {name = {...}},
+// broken = {i, j, mode, step}}: snapshot k (0-based; -1 the last, -2 the one before, ...) of a run
+// file; x and v are flat, N × dim row-major; broken's i and j index r (1-based), mode 0 tension, 1 shear.
 int read_snapshot(lua_State* L) {
   const std::string path = to_string(L, 1, "read_snapshot: file");
   const int64_t k = lua_isnoneornil(L, 2) ? -1 : to_integer(L, 2, "read_snapshot: index");
@@ -523,7 +524,7 @@ int read_snapshot(lua_State* L) {
   if (at < 0 || at >= n)
     input_error("read_snapshot: index ", k, " out of range: run file '", path, "' has ", n, " snapshot(s)");
   const Snapshot& s = run.snapshots[at];
-  TableWriter t(L, 7);
+  TableWriter t(L, 8);
   t.integer("step", s.step).number("time", s.time).integer("dim", s.dim);
   push_numbers(L, s.r);
   t.set("r");
@@ -537,6 +538,18 @@ int read_snapshot(lua_State* L) {
     lua_setfield(L, -2, name.c_str());
   }
   lua_setfield(L, -2, "fields");
+  lua_createtable(L, 0, 4);
+  for (const auto& [name, value] : {std::pair<const char*, int64_t SnapshotBond::*>{"i", &SnapshotBond::i},
+                                    {"j", &SnapshotBond::j}, {"mode", &SnapshotBond::mode}, {"step", &SnapshotBond::step}}) {
+    const lua_Integer base = value == &SnapshotBond::i || value == &SnapshotBond::j ? 1 : 0;
+    lua_createtable(L, static_cast<int>(s.broken.size()), 0);
+    for (std::size_t m = 0; m < s.broken.size(); ++m) {
+      lua_pushinteger(L, static_cast<lua_Integer>(s.broken[m].*value) + base);
+      lua_rawseti(L, -2, static_cast<lua_Integer>(m + 1));
+    }
+    lua_setfield(L, -2, name);
+  }
+  lua_setfield(L, -2, "broken");
   return 1;
 }
 

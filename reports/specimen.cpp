@@ -90,8 +90,12 @@ std::optional<SpecimenPicture> specimen_picture(const RunRecord& run, const std:
 
   char when[96];
   std::snprintf(when, sizeof when, "step %ld, t = %.4g s", s.step, s.time);
-  f.title = "Specimen at the end of the test (" + std::string(when) + "): bonds broken " + std::to_string(pic.tension) +
-            " in tension, " + std::to_string(pic.shear) + " in shear";
+  // A short title (a long one is clipped over the narrow, equal-axes plot);
+  // the counts head the legend, where a mode with none still shows.
+  f.title = "Specimen after the test";
+  f.extra.push_back("set key title " +
+                    gnuplot_quote(std::string(when) + ": " + std::to_string(pic.tension) + " bonds broken in tension, " +
+                                  std::to_string(pic.shear) + " in shear") + " noenhanced");
   if (s.dim == 2) {
     pic.caption = "The specimen at the run file's last snapshot (" + std::string(when) +
                   "): every disc to scale; broken bonds between the two centres, red in tension (" +
