@@ -514,8 +514,9 @@ int read_run(lua_State* L) {
   return 1;
 }
 
-// demlab.read_snapshot(path, k) -> {step, time, dim, r, x, v, fields = {name = {...}}}: snapshot k
-// (0-based; -1 the last, -2 the one before, ...) of a run file; x and v are flat, N × dim row-major.
+// demlab.read_snapshot(path, k) -> {step, time, dim, r, x, v, fields = {name = {...}},
+// broken = {i, j, mode, step}}: snapshot k (0-based; -1 the last, -2 the one before, ...) of a run
+// file; x and v are flat, N × dim row-major; broken's i and j index r (1-based), mode 0 tension, 1 shear.
 int read_snapshot(lua_State* L) {
   const std::string path = to_string(L, 1, "read_snapshot: file");
   const int64_t k = lua_isnoneornil(L, 2) ? -1 : to_integer(L, 2, "read_snapshot: index");
@@ -525,7 +526,7 @@ int read_snapshot(lua_State* L) {
   if (at < 0 || at >= n)
     input_error("read_snapshot: index ", k, " out of range: run file '", path, "' has ", n, " snapshot(s)");
   const Snapshot& s = run.snapshots[at];
-  TableWriter t(L, 7);
+  TableWriter t(L, 8);
   t.integer("step", s.step).number("time", s.time).integer("dim", s.dim);
   push_numbers(L, s.r);
   t.set("r");
@@ -539,6 +540,18 @@ int read_snapshot(lua_State* L) {
     lua_setfield(L, -2, name.c_str());
   }
   lua_setfield(L, -2, "fields");
+  lua_createtable(L, 0, 4);
+  for (const auto& [name, value] : {std::pair<const char*, int64_t SnapshotBond::*>{"i", &SnapshotBond::i},
+                                    {"j", &SnapshotBond::j}, {"mode", &SnapshotBond::mode}, {"step", &SnapshotBond::step}}) {
+    const lua_Integer base = value == &SnapshotBond::i || value == &SnapshotBond::j ? 1 : 0;
+    lua_createtable(L, static_cast<int>(s.broken.size()), 0);
+    for (std::size_t m = 0; m < s.broken.size(); ++m) {
+      lua_pushinteger(L, static_cast<lua_Integer>(s.broken[m].*value) + base);
+      lua_rawseti(L, -2, static_cast<lua_Integer>(m + 1));
+    }
+    lua_setfield(L, -2, name);
+  }
+  lua_setfield(L, -2, "broken");
   return 1;
 }
 
@@ -578,6 +591,27 @@ int open_module(lua_State* L) {
   return 1;
 }
 
+// print, with the progress line cleared first (RunContext::before_output), so
+// that a protocol's line never lands on top of the bar. Not guarded: it only
+// calls the original print (its upvalue), which raises Lua errors itself.
+int print_clearing(lua_State* L) {
+  if (const RunContext& rc = context(L); rc.before_output) rc.before_output();
+  lua_pushvalue(L, lua_upvalueindex(1));
+  lua_insert(L, 1);
+  lua_call(L, lua_gettop(L) - 1, 0);
+  return 0;
+}
+
+void wrap_print(lua_State* L) {
+  lua_getglobal(L, "print");
+  if (!lua_isfunction(L, -1)) {
+    lua_pop(L, 1);
+    return;
+  }
+  lua_pushcclosure(L, print_clearing, 1);
+  lua_setglobal(L, "print");
+}
+
 }  // namespace
 
 std::string material_path(const std::string& spec) {
@@ -590,6 +624,7 @@ void open_demlab(lua_State* L, RunContext* ctx) {
   register_simulation(L);
   luaL_requiref(L, "demlab", open_module, 1);  // package.loaded.demlab and the global
   lua_pop(L, 1);
+  wrap_print(L);
   if (ctx->checkpoint) Checkpointing::install(L);  // journal every engine call
 }
 
