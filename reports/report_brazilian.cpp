@@ -8,6 +8,7 @@
 
 #include "engine/core/error.hpp"
 #include "reports/report_parts.hpp"
+#include "reports/specimen.hpp"
 
 namespace demlab::report {
 namespace {
@@ -134,6 +135,12 @@ ReportResult write_brazilian_report(const ReportRequest& req) {
     f.width = w, f.height = h;
     figures.push_back(f);
   }
+  // the split disc: its face (3D: the section normal to the cylinder's axis z)
+  const auto picture = specimen_picture(run, "specimen", w, h, 2);
+  if (picture) {
+    figures.push_back(picture->figure);
+    figures.back().key = "below";  // a round specimen: the legend under it, not beside
+  }
   res.figures = draw_all(figures, req.out_dir, req.options.gnuplot);
 
   const double bt = run.meta_or_nan("broken_tension"), bs = run.meta_or_nan("broken_shear");
@@ -182,7 +189,9 @@ ReportResult write_brazilian_report(const ReportRequest& req) {
   md += "The elastic disc's ΔD/F = (4 − π + πν)/(πEt) is Hertz's point-loaded disc; a packing calibrated to E, ν "
         "in uniaxial tests widens by about that much when its elastic response is isotropic.\n\n";
   md += "## Figures\n\n";
-  for (const Figure& f : figures) md += md_figure(f.name + ".png", f.title);
+  for (const Figure& f : figures)
+    md += md_figure(f.name + ".png", picture && f.name == picture->figure.name ? picture->caption : f.title);
+  if (!picture) md += "No snapshot in the run file (snapshots = -1): no picture of the specimen.\n\n";
   md += md_skipped(res.skipped);
 
   finish_report(res, req.out_dir, j, md);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 namespace demlab::report {
 namespace {
@@ -16,13 +17,17 @@ struct Plane {
   double reach = INFINITY;      // 3D: broken bonds with both centres this close to the plane [m]
 };
 
-Plane plane_of(const Snapshot& s) {
+const char kAxis[] = "xyz";
+
+Plane plane_of(const Snapshot& s, int normal) {
   Plane pl;
   if (s.dim == 2) return pl;  // x across, y (the loading axis) up
-  pl.h = 0, pl.v = 2, pl.normal = 1;  // x across, z (the loading axis) up, the section normal to y
+  // x across, the other coordinate up (the loading axis: z with the section
+  // normal to y, y with it normal to z)
+  pl.h = 0, pl.v = normal == 1 ? 2 : 1, pl.normal = normal;
   const std::size_t n = s.r.size();
   double sum = 0.0, r_sum = 0.0;
-  for (std::size_t i = 0; i < n; ++i) sum += s.x[3 * i + 1], r_sum += s.r[i];
+  for (std::size_t i = 0; i < n; ++i) sum += s.x[3 * i + normal], r_sum += s.r[i];
   pl.at = sum / static_cast<double>(n);
   pl.reach = 2.0 * r_sum / static_cast<double>(n);  // one mean diameter
   return pl;
@@ -55,10 +60,12 @@ PlotSeries bonds_series(const Snapshot& s, const Plane& pl, int mode, const char
 }  // namespace
 
 std::optional<SpecimenPicture> specimen_picture(const RunRecord& run, const std::string& name, int width,
-                                                int height) {
+                                                int height, int section_normal) {
   if (run.snapshots.empty() || run.snapshots.back().r.empty()) return std::nullopt;
+  if (section_normal != 1 && section_normal != 2)
+    throw std::invalid_argument("specimen_picture: section_normal must be 1 (y) or 2 (z)");
   const Snapshot& s = run.snapshots.back();
-  const Plane pl = plane_of(s);
+  const Plane pl = plane_of(s, section_normal);
   SpecimenPicture pic;
   Figure& f = pic.figure;
   f.name = name;
@@ -67,7 +74,7 @@ std::optional<SpecimenPicture> specimen_picture(const RunRecord& run, const std:
   f.key = "outside right top";
   f.extra = {"set size ratio -1", "set grid front"};
   f.xlabel = "x [mm]";
-  f.ylabel = std::string(s.dim == 2 ? "y" : "z") + " (loading axis) [mm]";
+  f.ylabel = std::string(1, kAxis[pl.v]) + " (loading axis) [mm]";
 
   PlotSeries discs;
   discs.title = s.dim == 2 ? "discs (to scale)" : "spheres cut by the section";
@@ -102,7 +109,7 @@ std::optional<SpecimenPicture> specimen_picture(const RunRecord& run, const std:
                   std::to_string(pic.tension) + "), blue in shear (" + std::to_string(pic.shear) + ").";
   } else {
     char sec[160];
-    std::snprintf(sec, sizeof sec, "a section through the loading axis at y = %.4g mm", kMm * pl.at);
+    std::snprintf(sec, sizeof sec, "a section through the loading axis at %c = %.4g mm", kAxis[pl.normal], kMm * pl.at);
     pic.caption = "The specimen at the run file's last snapshot (" + std::string(when) + "), " + sec +
                   ": the spheres the plane cuts, as the circles it cuts them in; broken bonds whose two centres lie "
                   "within one mean diameter of the plane, projected on it, red in tension (" +

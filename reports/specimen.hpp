@@ -4,7 +4,7 @@
 // `with circles`, equal axes), grey; each broken bond a segment between its
 // two centres, red for tension (R_n), blue for shear (R_T). 3D: a section
 // through the loading axis (the plane through the particles' centroid normal
-// to y): the spheres the plane cuts, drawn as the circles it cuts them in,
+// to y, or to z for a Brazilian cylinder): the spheres the plane cuts, drawn as the circles it cuts them in,
 // and the broken bonds whose two centres lie within one mean diameter of the
 // plane, projected on it. The caption says which, and the counts.
 #include <optional>
@@ -23,6 +23,10 @@ struct SpecimenPicture {
 
 // nullopt when the run file holds no snapshot (written before every run took
 // one, or by a protocol of one's own that takes none).
-std::optional<SpecimenPicture> specimen_picture(const RunRecord& run, const std::string& name, int width, int height);
+// section_normal (3D): the coordinate the section is normal to, 1 (y: the
+// uniaxial tests, loading axis z) or 2 (z: a Brazilian cylinder's axis,
+// loading axis y).
+std::optional<SpecimenPicture> specimen_picture(const RunRecord& run, const std::string& name, int width, int height,
+                                                int section_normal = 1);
 
 }  // namespace demlab::report

@@ -25,6 +25,7 @@
 -- strain limit (δ/D), or at max_steps.
 local util = require "demlab.util"
 local materials = require "demlab.materials"
+local snapshots = require "demlab.snapshots"
 
 local Bz = {}
 
@@ -37,7 +38,8 @@ Bz.defaults = {
   rows = 200,             -- records expected up to the estimated peak (sets the record interval)
   record = true,
   damping = 0.7,          -- local damping coefficient during loading
-  snapshots = 0,          -- particle snapshots over the test (plus one at the start and one at the end when > 0)
+  snapshots = 0,          -- particle snapshots spread over the test, plus the start and the end;
+                          -- 0: the start, the peak and the end; -1: none (demlab.snapshots)
   label = "brazilian",
   ramp = 5,               -- platens accelerate from 0 to V over this many P-wave transits of D
 }
@@ -134,7 +136,6 @@ function Bz.load(spec, opts)
   local every = math.max(1, math.floor(steps_to_peak / o.rows))
   local steps_limit = strain_limit * g.D / (2 * V * dt)
   local max_steps = o.max_steps > 0 and o.max_steps or math.ceil(4 * steps_limit)
-  local snap_every = o.snapshots > 0 and math.max(1, math.floor(steps_limit / o.snapshots)) or 0
   if o.record then demlab.units{force = "N", displacement = "m", stress_bts = "Pa", expansion = "m"} end
   local kn = spec.micro[materials.roles(spec.material).normal_stiffness]
   local k_mod = kn and materials.modulus(kn, dim, spec.r_mean) or macro.E
@@ -146,8 +147,9 @@ function Bz.load(spec, opts)
   local peak, peak_row = 0.0, 0
   local stop, taken = "max_steps", 0
   local ramp_every = math.max(1, math.min(every, math.floor(ramp_steps / 20)))
-  local next_snap, next_progress = snap_every, 0
-  if snap_every > 0 then sim:snapshot() end
+  local next_progress = 0
+  local snaps = snapshots.plan(sim, o.record and o.snapshots or -1, every)
+  snaps.start()
   while taken < max_steps do
     local chunk = taken < ramp_steps and ramp_every or every
     if taken < ramp_steps then set_speed(math.min(1, (taken + 0.5 * chunk) / ramp_steps))
@@ -169,11 +171,9 @@ function Bz.load(spec, opts)
     res.time[k], res.displacement[k], res.force[k], res.stress[k] = row.time, delta, F, row.stress_bts
     res.expansion[k], res.unbalanced[k] = row.expansion, row.unbalanced
     res.broken_tension[k], res.broken_shear[k] = row.broken_tension, row.broken_shear
-    if F > peak then peak, peak_row = F, k end
-    if snap_every > 0 and taken >= next_snap then
-      sim:snapshot()
-      next_snap = next_snap + snap_every
-    end
+    local new_peak = F > peak
+    if new_peak then peak, peak_row = F, k end
+    snaps.row(taken, new_peak)
     if taken >= next_progress then
       next_progress = taken + 5 * every
       local f = 0.6 * math.min(1, delta / (strain_peak * g.D))
@@ -186,7 +186,7 @@ function Bz.load(spec, opts)
     if peak > 0 and k > peak_row and F < o.stop_fraction * peak then stop = "softened"; break end
     if delta >= strain_limit * g.D then stop = "strain_limit"; break end
   end
-  if o.snapshots > 0 then sim:snapshot() end
+  snaps.finish(peak_row == #res.force)
   for _, id in ipairs(probe_order) do sim:remove_probe(id) end
   local n = #res.force
   res.rows, res.steps, res.stop, res.peak_row = n, taken, stop, peak_row

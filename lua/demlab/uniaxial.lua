@@ -21,6 +21,7 @@
 -- strain limit, or at max_steps.
 local util = require "demlab.util"
 local specimen = require "demlab.specimen"
+local snapshots = require "demlab.snapshots"
 
 local U = {}
 
@@ -96,79 +97,6 @@ function U.progress_fraction(t, T, at_peak, soft)
   local f = math.min(1, t / T)
   if at_peak and soft and soft > 0 then f = math.max(f, at_peak + (1 - at_peak) * math.min(1, soft)) end
   return math.min(1, math.max(0, f))
-end
-
--- n of the indices 1..K, evenly spread (all of them when K <= n).
-function U.pick_evenly(K, n)
-  local out = {}
-  if K <= n then
-    for k = 1, K do out[k] = k end
-    return out
-  end
-  for j = 1, n do out[j] = math.max(1, math.floor(j * (K + 1) / (n + 1))) end
-  return out
-end
-
--- The snapshots of a test. How long the test lasts is only known once it has
--- ended (eq. 75's duration comes from the material's targets, and a test can
--- stop at a twentieth of it), so n > 0 snapshots are taken every `spacing`
--- steps, starting at the record interval; when 2n are held, every other one
--- is dropped (sim:drop_snapshot) and the spacing doubles, and at the end n of
--- them, evenly spread over the test, are kept. At most 2n + 2 snapshots are
--- held at once. n = 0: the start, the peak so far (each new peak replaces the
--- last) and the end.
-local function snapshot_plan(sim, n, every)
-  local plan = {held = {}, spacing = every, next = every, peak = nil}
-  -- Drops the record's snapshots at the indices in gone (those of held or
-  -- the peak), last first; the survivors' indices move down past them.
-  local function drop(gone)
-    table.sort(gone, function(x, y) return x > y end)
-    for _, k in ipairs(gone) do sim:drop_snapshot(k) end
-    local function moved(k)
-      local below = 0
-      for _, g in ipairs(gone) do if g < k then below = below + 1 end end
-      return k - below
-    end
-    local kept, is_gone = {}, {}
-    for _, g in ipairs(gone) do is_gone[g] = true end
-    for _, h in ipairs(plan.held) do if not is_gone[h] then kept[#kept + 1] = moved(h) end end
-    plan.held = kept
-    if plan.peak then plan.peak = not is_gone[plan.peak] and moved(plan.peak) or nil end
-  end
-  function plan.start() sim:snapshot() end
-  -- After each record row: taken steps so far, and whether the row is a new peak.
-  function plan.row(taken, new_peak)
-    if n == 0 then
-      if new_peak then
-        if plan.peak then drop{plan.peak} end
-        plan.peak = sim:snapshot()
-      end
-      return
-    end
-    if taken < plan.next then return end
-    plan.held[#plan.held + 1] = sim:snapshot()
-    plan.next = taken + plan.spacing
-    if #plan.held == 2 * n then  -- drop the 1st, 3rd, ...: the rest are twice as far apart
-      local gone = {}
-      for i = 1, #plan.held, 2 do gone[#gone + 1] = plan.held[i] end
-      drop(gone)
-      plan.spacing = 2 * plan.spacing
-      plan.next = taken + plan.spacing
-    end
-  end
-  -- After the last row: n of the held ones, evenly spread, then the end.
-  function plan.finish(last_row_is_peak)
-    if n > 0 then
-      local chosen, gone = {}, {}
-      for _, j in ipairs(U.pick_evenly(#plan.held, n)) do chosen[j] = true end
-      for j, h in ipairs(plan.held) do if not chosen[j] then gone[#gone + 1] = h end end
-      drop(gone)
-    elseif plan.peak and last_row_is_peak then
-      drop{plan.peak}  -- the end shows the same state
-    end
-    sim:snapshot()
-  end
-  return plan
 end
 
 -- Runs the test on a bonded specimen. Returns the result: peak (signed
@@ -298,8 +226,7 @@ function U.load(spec, opts)
   local taken = 0
   local ramp_every = math.max(1, math.min(every, math.floor(ramp_steps / 20)))
   local next_progress = 0
-  local snaps = o.record and o.snapshots >= 0 and snapshot_plan(sim, o.snapshots, every) or
-    {start = function() end, row = function() end, finish = function() end}  -- none asked, or a result-only run
+  local snaps = snapshots.plan(sim, o.record and o.snapshots or -1, every)  -- none for a result-only run
   snaps.start()  -- the specimen as loading starts
   local peak_t = nil  -- progress fraction at the peak
   while taken < max_steps do

@@ -119,7 +119,7 @@ void check_splitting(const RunRecord& rec, double thickness) {
 }
 
 TEST(Brazilian2D, DiscSplitsAtTwoFOverPiDt) {
-  const RunRecord rec = run("tests_lab/brazilian_2d.lua", "--set n=300 --set snapshots=1", "disc_2d");
+  const RunRecord rec = run("tests_lab/brazilian_2d.lua", "--set n=300", "disc_2d");
   check_splitting(rec, 1.0);  // the 2D disc thickness
   EXPECT_EQ(rec.text_attr("text.shape"), "disc");
 
@@ -136,12 +136,12 @@ TEST(Brazilian2D, DiscSplitsAtTwoFOverPiDt) {
   const double E = rec.number_attr("meta.target_E"), nu = rec.number_attr("meta.target_nu");
   const double Ep = E / (1 - nu * nu), nup = nu / (1 - nu);
   EXPECT_NEAR(j["elastic_disc_compliance"].get<double>() * (M_PI * Ep) / (4 - M_PI + M_PI * nup), 1.0, 1e-9);
-  for (const char* png : {"force_displacement.png", "expansion.png", "bonds_broken.png"})
+  for (const char* png : {"force_displacement.png", "expansion.png", "bonds_broken.png", "specimen.png"})
     EXPECT_TRUE(fs::exists(out / png)) << png;
 }
 
 TEST(Brazilian3D, ShortCylinderSplitsAtTwoFOverPiDt) {
-  const RunRecord rec = run("tests_lab/brazilian_3d.lua", "--set n=700 --set snapshots=1", "cylinder_3d");
+  const RunRecord rec = run("tests_lab/brazilian_3d.lua", "--set n=700", "cylinder_3d");
   const Extent e = extent(rec.snapshots.at(0));
   const double t = e.hi[2] - e.lo[2];
   EXPECT_NEAR(rec.number_attr("meta.disc_thickness") / t, 1.0, 1e-9);

@@ -30,9 +30,10 @@ TEST(UniaxialProgress, FractionFollowsTheExpectedDurationOfEq75) {
     -- a test that peaks at 0.1 T and has softened half way to its stop
     demlab.meta("f_soft", U.progress_fraction(0.12 * T, T, 0.1, 0.5))
     demlab.meta("f_stop", U.progress_fraction(0.15 * T, T, 0.1, 1.0))
-    local p = U.pick_evenly(7, 4)
+    local Sn = require "demlab.snapshots"
+    local p = Sn.pick_evenly(7, 4)
     demlab.meta("pick", p[1] * 1000 + p[2] * 100 + p[3] * 10 + p[4])
-    local q = U.pick_evenly(3, 4)
+    local q = Sn.pick_evenly(3, 4)
     demlab.meta("pick_short", #q)
   )", "progress.lua");
   EXPECT_NEAR(meta(ctx, "T"), 3.4782608695652e-3, 1e-15);

@@ -103,6 +103,33 @@ TEST(SpecimenPicture, ThreeDimensionalSectionThroughTheAxis) {
   EXPECT_NE(pic->caption.find("of 3 in the whole specimen"), std::string::npos);
 }
 
+// A Brazilian cylinder's face: the section normal to z (its axis), y the
+// loading axis up. The snapshot above with y and z swapped gives the same circles.
+TEST(SpecimenPicture, SectionNormalToTheCylindersAxis) {
+  const double r = 1e-3;
+  Snapshot s;
+  s.dim = 3;
+  s.step = 10;
+  // z values sum to 0: 0, 0.6r, 1.5r, -2.1r; y: 0, 0, 2r, 5r
+  s.x = {0, 0, 0, 2 * r, 0, 0.6 * r, 0, 2 * r, 1.5 * r, 5 * r, 5 * r, -2.1 * r};
+  s.r = {r, r, r, r};
+  s.broken = {{0, 1, 0, 3}, {1, 2, 1, 5}, {0, 3, 1, 7}};
+  RunRecord run;
+  run.snapshots.push_back(s);
+  const auto pic = report::specimen_picture(run, "specimen", 800, 600, 2);
+  ASSERT_TRUE(pic);
+  const PlotSeries& discs = pic->figure.series[0];
+  ASSERT_EQ(discs.x.size(), 2u);
+  EXPECT_NEAR(discs.more[0][1], 0.8, 1e-12);
+  EXPECT_DOUBLE_EQ(discs.x[1], 2.0);  // x across
+  EXPECT_DOUBLE_EQ(discs.y[1], 0.0);  // y up
+  EXPECT_EQ(pic->tension, 1);
+  EXPECT_EQ(pic->shear, 1);
+  EXPECT_EQ(pic->figure.ylabel, "y (loading axis) [mm]");
+  EXPECT_NE(pic->caption.find("at z = "), std::string::npos);
+  EXPECT_THROW(report::specimen_picture(run, "specimen", 800, 600, 0), std::invalid_argument);
+}
+
 TEST(SpecimenPicture, NoneWithoutASnapshot) {
   EXPECT_FALSE(report::specimen_picture(RunRecord{}, "specimen", 800, 600));
 }
