@@ -66,7 +66,7 @@ end
 local function load(spec, P, V, record, label, duration)
   return uniaxial.load(spec, {mode = P.test, boundary = P.boundary, velocity = V, stop_fraction = P.stop_fraction,
     strain_limit = P.strain_limit, rows = P.rows, damping = P.damping, record = record,
-    snapshots = record and P.snapshots or 0, label = label, duration = duration})
+    snapshots = record and P.snapshots or 0, label = label, duration = duration, confinement = P.confinement or 0})
 end
 
 -- The full test. P: the parameters (from demlab.params(lab.parameters{...})).
@@ -96,6 +96,11 @@ function lab.check(P)
   need(P.snapshots >= -1 and P.snapshots == math.floor(P.snapshots), "snapshots",
     "a whole number: N > 0 spread over the test, 0 the start, the peak and the end, -1 none")
   need(P.boundary == "" or P.boundary == "walls" or P.boundary == "clamps", "boundary", "'', 'walls' or 'clamps'")
+  if P.confinement ~= nil then  -- declared by the triaxial protocols only
+    need(type(P.confinement) == "number" and P.confinement >= 0, "confinement", "sigma_3 >= 0 [Pa]")
+    need(P.confinement == 0 or (P.test == "compression" and P.shape == "prism"), "confinement",
+      "0 unless test = 'compression' on a prism (the servo walls confine a prism)")
+  end
   P.n = math.tointeger(P.n)
 end
 

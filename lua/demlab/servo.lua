@@ -29,6 +29,31 @@ function S.axis(spec, a, p, k, gain, v_max, lo, hi)
   return sigma
 end
 
+-- The servo of a pair of walls that confine a bonded, elastic body while it
+-- is loaded along another axis. Its stress responds to the walls' travel u
+-- (each) through the whole body, dσ = M · 2u / W (W the distance between the
+-- walls, M its modulus), not through the walls' own contacts alone, which are
+-- tens of times stiffer (S.axis would creep). Updated every `every` steps
+-- (about one wave transit of W, so that the body has answered the last move):
+-- with u̇ = (p − σ) W / (2 M · every · Δt), the speed that would close the
+-- error by the next update, the walls move at v = v_ff + gain · u̇ + I,
+-- I ← I + gain/5 · u̇. v_ff is the speed at which the body widens when σ
+-- stays at p (ν ε̇_axial W/2 for an elastic body): feedback alone trails a
+-- steadily rising load by rate/gain (10 % of σ3 in a 2D biaxial test); the
+-- integral I learns what v_ff misses (ν off its estimate, dilatancy).
+-- `state` (a table kept by the caller) holds I per axis. Returns σ.
+function S.axis_body(spec, a, p, modulus, gain, every, v_max, lo, hi, state, v_ff)
+  local sim, dim = spec.sim, spec.dim
+  local sigma = specimen.wall_stress(spec, a)
+  local width = hi[a] - lo[a]
+  local u = (p - sigma) * width / (2 * modulus * every * sim:time_step())
+  state[a] = util.clamp((state[a] or 0) + gain / 5 * u, -v_max, v_max)
+  local v = util.clamp((v_ff or 0) + gain * u + state[a], -v_max, v_max)
+  sim:set_wall_velocity(spec.walls.lo[a], util.axis_vec(dim, a, v))
+  sim:set_wall_velocity(spec.walls.hi[a], util.axis_vec(dim, a, -v))
+  return sigma
+end
+
 -- Every wall pair servo-controlled to p until each holds it within
 -- o.tolerance and the unbalanced-force ratio is below o.unbalanced, or
 -- o.max_steps (o: gain, step_limit (wall travel per step in mean radii),

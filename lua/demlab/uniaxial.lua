@@ -19,9 +19,18 @@
 --                  section A0 Π(1 + ε_lat) (2D: width × thickness)
 -- Stops when the peak is passed and |σ| fell to stop_fraction |σ_peak|, at the
 -- strain limit, or at max_steps.
+--
+-- Confined compression (confinement = σ3 > 0; biaxial in 2D, true triaxial
+-- on a 3D prism): the lateral walls stay and are servo-controlled
+-- (demlab.servo) to hold σ3. First every wall pair is servoed to σ3 (the
+-- hydrostatic stage), then the axial walls load at V while the lateral ones
+-- keep σ3, updated every servo_every steps. Extra rows: stress_lateral (the
+-- mean lateral wall stress, compression negative) and confinement_error,
+-- the largest |σ_lat − σ3|/σ3 over the servo updates since the last row.
 local util = require "demlab.util"
 local specimen = require "demlab.specimen"
 local snapshots = require "demlab.snapshots"
+local servo = require "demlab.servo"
 
 local U = {}
 
@@ -43,7 +52,27 @@ U.defaults = {
   duration = 0,           -- expected test duration [s] (eq. 75, demlab.quasistatic.velocity); 0: 3 sigma/E L0 / (2 V)
   label = "",             -- progress-line label; "": the mode
   ramp = 5,               -- boundaries accelerate from 0 to V over this many P-wave transits of L0
+  confinement = 0,        -- σ3 [Pa] held by servo-controlled lateral walls (compression, walls); 0: free sides
+  servo_every = 0,        -- steps between servo updates of the confining walls; 0: one wave transit of the width
+  servo_gain = 0.5,       -- fraction of the confinement error the lateral walls correct per update
 }
+
+-- The test material's contact stiffness [N/m] for the servo (per unit
+-- thickness × thickness in 2D).
+local function servo_stiffness(spec)
+  local materials = require "demlab.materials"
+  local k = spec.micro[materials.roles(spec.material).normal_stiffness]
+  return k * (spec.dim == 2 and spec.thickness or 1)
+end
+
+-- The hydrostatic stage: every wall pair servoed to σ3, then held.
+local function confine(spec, p, o)
+  local taken, reason = servo.converge(spec, p, servo_stiffness(spec), {gain = 0.05, step_limit = 5e-4,
+    tolerance = 0.005, unbalanced = 0.01, every = 10, max_steps = 200000}, "confinement")
+  util.say("confinement", "%s after %d steps at sigma_3 = %s", reason, taken, util.si(p, "Pa"))
+  if reason ~= "converged" then error("uniaxial.load: the hydrostatic stage did not reach sigma_3 = " .. p .. " Pa", 3) end
+  demlab.meta("confinement_steps", taken, "1")
+end
 
 -- The quantities of a record row as engine probes (sim:add_probe): created
 -- once, read in one call per row. Returns the probe table (name -> id) and
@@ -118,6 +147,10 @@ function U.load(spec, opts)
     error("uniaxial.load: boundary = '" .. kind .. "', expected 'walls' or 'clamps'", 2)
   end
   if tension and kind == "walls" then error("uniaxial.load: tension needs clamped end layers (walls cannot pull)", 2) end
+  local confined = o.confinement > 0
+  if confined and (tension or kind ~= "walls" or spec.core) then
+    error("uniaxial.load: confinement needs compression between walls on a prism (2D or 3D)", 2)
+  end
   if not (o.velocity > 0) then error("uniaxial.load: velocity must be > 0 (see demlab.quasistatic.velocity)", 2) end
   local macro = spec.material.macro
   local sigma_target = tension and macro.sigma_t or macro.sigma_c
@@ -135,18 +168,24 @@ function U.load(spec, opts)
   local L0
   if kind == "walls" then
     for k = 1, dim do
-      local active = (k == a)
+      local active = (k == a) or confined
       sim:set_wall_active(spec.walls.lo[k], active)
       sim:set_wall_active(spec.walls.hi[k], active)
     end
+    if confined then
+      confine(spec, o.confinement, o)
+      lo, hi = sim:bounds()
+    end
     b.lo, b.hi = spec.walls.lo[a], spec.walls.hi[a]
     local pl, ph = sim:wall(b.lo).point, sim:wall(b.hi).point
-    pl[a], ph[a] = lo[a], hi[a]
-    sim:set_wall_position(b.lo, pl)
-    sim:set_wall_position(b.hi, ph)
+    if not confined then  -- confined: the walls stay where the hydrostatic stage left them, pressing at σ3
+      pl[a], ph[a] = lo[a], hi[a]
+      sim:set_wall_position(b.lo, pl)
+      sim:set_wall_position(b.hi, ph)
+    end
     sim:set_wall_velocity(b.lo, util.axis_vec(dim, a, sgn * V))
     sim:set_wall_velocity(b.hi, util.axis_vec(dim, a, -sgn * V))
-    L0 = hi[a] - lo[a]
+    L0 = ph[a] - pl[a]
   else
     for k = 1, dim do
       sim:set_wall_active(spec.walls.lo[k], false)
@@ -199,6 +238,7 @@ function U.load(spec, opts)
   local duration = o.duration > 0 and o.duration or U.expected_duration(strain_peak, L0, V)
   local label = o.label ~= "" and o.label or o.mode
   if o.record then demlab.units{force_axial = "N", overlap_max = "m"} end  -- the standard series have theirs
+  if o.record and confined then demlab.units{stress_lateral = "Pa", confinement_error = "1"} end
   -- a boundary started at V at once sends a stress step √(ρK) V through the
   -- specimen; accelerate over a few wave transits instead
   local materials = require "demlab.materials"
@@ -206,7 +246,9 @@ function U.load(spec, opts)
   local k_mod = kn and materials.modulus(kn, dim, spec.r_mean) or E_target
   local transit = L0 * math.sqrt(spec.material.density / k_mod)
   local ramp_steps = o.ramp * transit / dt
+  local speed = 1.0  -- the loading boundaries' speed, a fraction of V (the ramp)
   local function set_speed(f)
+    speed = f
     local v = sgn * V * f
     if kind == "walls" then
       sim:set_wall_velocity(b.lo, util.axis_vec(dim, a, v))
@@ -217,7 +259,44 @@ function U.load(spec, opts)
     end
   end
   if ramp_steps >= 1 then set_speed(0) end
-
+  -- steps, with the confining walls servoed in between; returns the largest
+  -- relative error of the confinement and the mean lateral stress
+  local v_servo = 5e-4 * spec.r_mean / dt
+  -- the body's modulus against the lateral walls: the target E (2D: E' = E/(1 − ν²))
+  local M = dim == 2 and E_target / (1 - macro.nu ^ 2) or E_target
+  local nu_lat = dim == 2 and macro.nu / (1 - macro.nu) or macro.nu  -- ν' of the targets
+  local c_p = math.sqrt(M / spec.material.density)
+  local every_servo = o.servo_every > 0 and o.servo_every or math.max(1, math.floor((hi[1] - lo[1]) / c_p / dt))
+  local servo_state, since = {}, 0
+  local function lateral_error()
+    local worst, sum = 0.0, 0.0
+    for _, l in ipairs(spec.lateral) do
+      local sl = specimen.wall_stress(spec, l)
+      worst, sum = math.max(worst, math.abs(sl - o.confinement) / o.confinement), sum + sl
+    end
+    return worst, sum / #spec.lateral
+  end
+  local function advance(n)
+    if not confined then sim:step(n); return nil, nil end
+    local worst, left = 0.0, n
+    while left > 0 do
+      local s = math.min(left, every_servo - since)
+      sim:step(s)
+      left, since = left - s, since + s
+      if since >= every_servo then
+        local wlo, whi = specimen.wall_box(spec)
+        for _, l in ipairs(spec.lateral) do
+          -- the lateral walls follow the elastic widening ν' ε̇_axial W/2 (walls move outward: negative)
+          local v_ff = -nu_lat * (2 * V * speed / L0) * 0.5 * (whi[l] - wlo[l])
+          local sl = servo.axis_body(spec, l, o.confinement, M, o.servo_gain, since, v_servo, wlo, whi, servo_state, v_ff)
+          worst = math.max(worst, math.abs(sl - o.confinement) / o.confinement)
+        end
+        since = 0
+      end
+    end
+    local now, mean = lateral_error()
+    return math.max(worst, now), mean
+  end
   local res = {mode = o.mode, boundary = kind, velocity = V, L0 = L0, A0 = A0, time = {}, strain = {}, stress = {},
     lateral = {}, unbalanced = {}, bonds_intact = {}, broken_tension = {}, broken_shear = {}, overlap_rows = 0,
     overlap_max = 0}
@@ -237,7 +316,7 @@ function U.load(spec, opts)
     elseif taken - chunk < ramp_steps then
       set_speed(1)
     end
-    sim:step(chunk)
+    local conf_err, sigma_lat = advance(chunk)
     taken = taken + chunk
     local r = sim:read_probes(probes)
     local eps = ((r.p_hi - r.p_lo) - (p_hi0 - p_lo0)) / L0
@@ -263,6 +342,10 @@ function U.load(spec, opts)
       e_kinetic = r.e_kinetic, e_elastic = r.e_elastic, e_dissipated = r.e_dissipated - r0.e_dissipated,
       e_external = r.e_external - r0.e_external, unbalanced = r.unbalanced_ratio, overlap_max = r.overlap,
     }
+    if confined then
+      row.stress_lateral, row.confinement_error = -sigma_lat, conf_err
+      res.confinement_error_max = math.max(res.confinement_error_max or 0, conf_err)
+    end
     if o.record then demlab.record(row) end
     local k = #res.strain + 1
     res.strain[k], res.stress[k], res.lateral[k], res.unbalanced[k] = eps, sigma, lat, r.unbalanced_ratio
@@ -284,6 +367,7 @@ function U.load(spec, opts)
   end
   snaps.finish(peak_row == #res.strain)
   for _, id in ipairs(probe_order) do sim:remove_probe(id) end
+  if confined then servo.stop(spec, spec.lateral) end
   local n = #res.strain
   res.rows, res.steps, res.stop = n, taken, stop
   res.peak = tension and peak or -peak           -- signed, tension positive
@@ -301,6 +385,7 @@ function U.load(spec, opts)
     end
   end
   res.unbalanced_mean, res.unbalanced_max = nu_ > 0 and us / nu_ or 0 / 0, umax
+  if confined then res.confinement, res.residual = o.confinement, res.stress[n] end
   res.broken_tension_total = res.broken_tension[n] or 0
   res.broken_shear_total = res.broken_shear[n] or 0
   util.say(label, "%s after %d steps (%d rows): peak %s at strain %.4g; E' %s, nu' %.3f; " ..
@@ -319,7 +404,8 @@ function U.record_summary(res, prefix)
   prefix = prefix or ""
   for k, v in pairs{peak = res.peak, peak_strain = res.peak_strain, velocity = res.velocity, L0 = res.L0, A0 = res.A0, loading_steps = res.steps, rows = res.rows,
     broken_tension = res.broken_tension_total, broken_shear = res.broken_shear_total,
-    overlap_flagged_rows = res.overlap_rows, overlap_max = res.overlap_max} do
+    overlap_flagged_rows = res.overlap_rows, overlap_max = res.overlap_max,
+    confinement = res.confinement, residual = res.residual, confinement_error_max = res.confinement_error_max} do
     demlab.meta(prefix .. k, v)
   end
   demlab.meta(prefix .. "stop", res.stop)

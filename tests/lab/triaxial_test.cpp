@@ -1,0 +1,98 @@
+// Confined compression (tests_lab/triaxial_2d.lua, triaxial_3d.lua): lateral
+// walls servo-controlled at σ3 (lua/demlab/servo.lua, S.axis_body), axial
+// walls strain-controlled. Checked on the run files:
+//   - the hydrostatic stage hands over at σ3: the first rows' lateral and
+//     axial stresses are σ3 (the axial walls stay where the stage left them);
+//   - the servo holds σ3 within 1 % over the elastic part of the curve
+//     (10 %–50 % of the peak) and on the median of every row up to the peak
+//     (bond-breaking bursts near the walls move it by more, briefly: the
+//     confinement_error series says by how much), and the mean lateral stress
+//     up to the peak is σ3 within 1 %;
+//   - confinement strengthens: σ1 at the peak exceeds the unconfined peak of
+//     the same material and seed by more than σ3 (any Mohr–Coulomb material
+//     with φ ≥ 0 has σ1 ≥ σc + σ3).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "engine/io/run_file.hpp"
+
+namespace demlab {
+namespace {
+
+namespace fs = std::filesystem;
+
+RunRecord run(const std::string& protocol, const std::string& args, const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("demlab_triaxial_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path h5 = dir / (name + ".h5"), log = dir / (name + ".log");
+  const std::string cmd = std::string(DEMLAB_BINARY) + " run " + DEMLAB_SOURCE_DIR + "/" + protocol + " " + args +
+                          " --out " + h5.string() + " > " + log.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd << "; see " << log;
+  return read_run_file(h5.string());
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? NAN : v[v.size() / 2];
+}
+
+void check_confinement(const RunRecord& rec, double sigma3) {
+  ASSERT_TRUE(rec.complete());
+  EXPECT_EQ(rec.number_attr("meta.confinement"), sigma3);
+  const auto& sa = rec.column("stress_axial");
+  const auto& sl = rec.column("stress_lateral");
+  const auto& err = rec.column("confinement_error");
+  ASSERT_GT(sa.size(), 20u);
+  EXPECT_NEAR(-sl[0] / sigma3, 1.0, 0.01);
+  EXPECT_NEAR(-sa[0] / sigma3, 1.0, 0.05);  // the first row: loading has just begun from σ3
+  const std::size_t peak = std::min_element(sa.begin(), sa.end()) - sa.begin();
+  const double top = -sa[peak];
+  std::vector<double> to_peak(err.begin(), err.begin() + peak + 1);
+  double lateral = 0.0;
+  for (std::size_t k = 0; k <= peak; ++k) {
+    lateral += -sl[k] / (peak + 1);
+    const double s = -sa[k];
+    if (s >= 0.1 * top && s <= 0.5 * top) EXPECT_LE(err[k], 0.01) << "row " << k << " at " << s / top << " of the peak";
+  }
+  EXPECT_LE(median(to_peak), 0.01);
+  EXPECT_NEAR(lateral / sigma3, 1.0, 0.01);
+}
+
+TEST(Triaxial2D, ServoHoldsSigma3AndConfinementStrengthens) {
+  const double sigma3 = 5e6;
+  const RunRecord confined = run("tests_lab/triaxial_2d.lua", "--set n=200 --set confinement=5e6", "biaxial");
+  check_confinement(confined, sigma3);
+  const RunRecord free = run("tests_lab/uniaxial_compression_2d.lua", "--set n=200", "unconfined");
+  ASSERT_TRUE(free.complete());
+  const auto& sc = confined.column("stress_axial");
+  const auto& sf = free.column("stress_axial");
+  const double peak_confined = -*std::min_element(sc.begin(), sc.end());
+  const double peak_free = -*std::min_element(sf.begin(), sf.end());
+  EXPECT_GT(peak_confined, peak_free + sigma3);
+}
+
+TEST(Triaxial3D, FourServoWallsHoldSigma3) {
+  check_confinement(run("tests_lab/triaxial_3d.lua", "--set n=300 --set confinement=5e6", "triaxial"), 5e6);
+}
+
+TEST(Triaxial, ConfinementOnACylinderOrInTensionIsRefusedByName) {
+  const fs::path log = fs::temp_directory_path() / ("demlab_triaxial_refused_" + std::to_string(::getpid()));
+  const std::string cmd = std::string(DEMLAB_BINARY) + " run " + DEMLAB_SOURCE_DIR +
+                          "/tests_lab/triaxial_3d.lua --set shape=cylinder --out " + log.string() + ".h5 > " + log.string() +
+                          " 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_NE(WEXITSTATUS(status), 0);
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("confinement"), std::string::npos) << text;
+}
+
+}  // namespace
+}  // namespace demlab

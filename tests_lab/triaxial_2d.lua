@@ -1,0 +1,7 @@
+-- Biaxial (confined) compression of a 2D bonded-disc specimen: the lateral
+-- walls servo-controlled at sigma_3 = confinement [Pa] (demlab.uniaxial,
+-- demlab.servo; docs/protocol-library.md), the axial walls strain-controlled.
+-- demlab run tests_lab/triaxial_2d.lua --set confinement=10e6 [--material FILE] [--set n=1000 ...]
+local lab = require "demlab.lab"
+local P = demlab.params(lab.parameters{dim = 2, test = "compression", n = 400, confinement = 5e6})
+lab.uniaxial(P)
