@@ -66,9 +66,9 @@ void check_confinement(const RunRecord& rec, double sigma3) {
 
 TEST(Triaxial2D, ServoHoldsSigma3AndConfinementStrengthens) {
   const double sigma3 = 5e6;
-  const RunRecord confined = run("tests_lab/triaxial_2d.lua", "--set n=200 --set confinement=5e6", "biaxial");
+  const RunRecord confined = run("tests_lab/triaxial_2d.lua", "--set confinement=5e6", "biaxial");
   check_confinement(confined, sigma3);
-  const RunRecord free = run("tests_lab/uniaxial_compression_2d.lua", "--set n=200", "unconfined");
+  const RunRecord free = run("tests_lab/uniaxial_compression_2d.lua", "", "unconfined");
   ASSERT_TRUE(free.complete());
   const auto& sc = confined.column("stress_axial");
   const auto& sf = free.column("stress_axial");
@@ -78,7 +78,7 @@ TEST(Triaxial2D, ServoHoldsSigma3AndConfinementStrengthens) {
 }
 
 TEST(Triaxial3D, FourServoWallsHoldSigma3) {
-  check_confinement(run("tests_lab/triaxial_3d.lua", "--set n=300 --set confinement=5e6", "triaxial"), 5e6);
+  check_confinement(run("tests_lab/triaxial_3d.lua", "--set n=500 --set confinement=5e6", "triaxial"), 5e6);
 }
 
 TEST(Triaxial, ConfinementOnACylinderOrInTensionIsRefusedByName) {
