@@ -170,4 +170,11 @@ Unit stress_unit(double magnitude) {
   return {1.0, "Pa"};
 }
 
+Unit force_unit(double magnitude) {
+  magnitude = std::abs(magnitude);
+  if (magnitude >= 1e6) return {1e6, "MN"};
+  if (magnitude >= 1e3) return {1e3, "kN"};
+  return {1.0, "N"};
+}
+
 }  // namespace demlab

@@ -69,5 +69,7 @@ struct Unit {
   const char* name = "Pa";
 };
 Unit stress_unit(double magnitude);
+// The same for forces: {1e6, "MN"}, {1e3, "kN"} or {1, "N"}.
+Unit force_unit(double magnitude);
 
 }  // namespace demlab

@@ -20,40 +20,9 @@ std::string text(const RunRecord& r, const char* key) {
   return it == r.text.end() || it->second.empty() ? "–" : it->second;
 }
 
-std::vector<double> scaled(const std::vector<double>& v, double s) {
-  std::vector<double> o(v);
-  for (double& x : o) x *= s;
-  return o;
-}
-
-Unit force_unit(double magnitude) {
-  if (magnitude >= 1e6) return {1e6, "MN"};
-  if (magnitude >= 1e3) return {1e3, "kN"};
-  return {1.0, "N"};
-}
-
 std::string stop_reason(const RunRecord& r) {
   const std::string* s = r.find_text("stop");
   return s ? *s : "–";
-}
-
-const RunRecord& the_run(const RunSet& set, ReportResult& res) {
-  res.skipped = set.skipped;
-  if (set.runs.size() + set.skipped.size() != 1)
-    input_error("report kind 'brazilian' takes one run file, got ", set.runs.size() + set.skipped.size());
-  if (set.runs.empty()) {
-    std::string why;
-    for (const SkippedRun& s : res.skipped) why += "\n  " + s.path + ": " + s.reason;
-    input_error("report kind 'brazilian': no usable run:", why);
-  }
-  const RunRecord& run = set.runs[0];
-  auto test = run.text.find("test");
-  if (test == run.text.end() || test->second != "brazilian")
-    input_error("report kind 'brazilian': run file '", run.source, "' is a '",
-                test == run.text.end() ? std::string("(no test attribute)") : test->second,
-                "' run, expected test = 'brazilian' (tests_lab/brazilian_2d.lua, brazilian_3d.lua)");
-  for (const char* k : kRequired) run.column(k);  // InputError naming the file and the missing series
-  return run;
 }
 
 // The expansion per unit force of an elastic disc under two point loads,
@@ -70,8 +39,9 @@ double elastic_disc_compliance(int dim, double E, double nu, double t) {
 
 ReportResult write_brazilian_report(const ReportRequest& req) {
   ReportResult res;
-  const RunRecord& run = the_run(req.sets.at(0), res);
-  res.runs_used = 1;
+  const RunRecord& run = single_run_of_test(req.sets.at(0), res, "brazilian",
+                                            "tests_lab/brazilian_2d.lua, brazilian_3d.lua",
+                                            {std::begin(kRequired), std::end(kRequired)});
   const int dim = static_cast<int>(run.number_attr("dim"));
   const double sigma_t = run.meta_or_nan("sigma_t_bts"), F_max = run.meta_or_nan("peak_force");
   const double D = run.meta_or_nan("diameter"), t = run.meta_or_nan("disc_thickness");
@@ -112,13 +82,14 @@ ReportResult write_brazilian_report(const ReportRequest& req) {
     f.xlabel = cat("platen force F [", fu.name, "]");
     f.ylabel = "expansion ΔD [µm]";
     f.series.push_back({"simulated", Fs, e_um, "lines lw 2 lc rgb '#1f77b4'"});
-    const double F_end = F_max / fu.scale;
-    if (std::isfinite(elastic_c) && std::isfinite(F_end))
-      f.series.push_back({cat("elastic disc of the target E, ν: ΔD/F = (4 − π + πν)/(πEt) = ", num(elastic_c), " m/N"),
-                          {0.0, F_end}, {0.0, elastic_c * F_max * 1e6}, "lines lw 2 dt 2 lc rgb '#7f7f7f'"});
-    if (std::isfinite(measured_c) && std::isfinite(F_end))
-      f.series.push_back({cat("fitted before the first break: ", num(measured_c), " m/N"), {0.0, F_end},
-                          {0.0, measured_c * F_max * 1e6}, "lines lw 1 lc rgb '#d62728'"});
+    // ΔD = c F from 0 to F_max, in the figure's units (F in fu, ΔD in µm)
+    auto through_origin = [&](const std::string& title, double c, const char* style) {
+      if (std::isfinite(c) && std::isfinite(F_max))
+        f.series.push_back({cat(title, num(c), " m/N"), {0.0, F_max / fu.scale}, {0.0, c * F_max * 1e6}, style});
+    };
+    through_origin("elastic disc of the target E, ν: ΔD/F = (4 − π + πν)/(πEt) = ", elastic_c,
+                   "lines lw 2 dt 2 lc rgb '#7f7f7f'");
+    through_origin("fitted before the first break: ", measured_c, "lines lw 1 lc rgb '#d62728'");
     f.width = w, f.height = h;
     figures.push_back(f);
   }

@@ -41,23 +41,10 @@ Stat stat_after(const std::vector<double>& x, const std::vector<double>& y, doub
   return s;
 }
 
-std::vector<double> scaled(const std::vector<double>& v, double s) {
-  std::vector<double> o(v);
-  for (double& x : o) x *= s;
-  return o;
-}
-
 double last_finite(const std::vector<double>& v) {
   for (auto it = v.rbegin(); it != v.rend(); ++it)
     if (std::isfinite(*it)) return *it;
   return NAN;
-}
-
-// A readable force unit for the largest |force| [N]: N, kN or MN.
-Unit force_unit(double magnitude) {
-  if (magnitude >= 1e6) return {1e6, "MN"};
-  if (magnitude >= 1e3) return {1e3, "kN"};
-  return {1.0, "N"};
 }
 
 Figure base(const std::string& name, const std::string& title, const std::string& ylabel, int w, int h) {
@@ -74,24 +61,9 @@ Figure base(const std::string& name, const std::string& title, const std::string
 }  // namespace
 
 ReportResult write_cutting_report(const ReportRequest& req) {
-  const RunSet& set = req.sets.at(0);
   ReportResult res;
-  res.skipped = set.skipped;
-  if (set.runs.size() + set.skipped.size() != 1)
-    input_error("report kind 'cutting' takes one run file, got ", set.runs.size() + set.skipped.size());
-  if (set.runs.empty()) {
-    std::string why;
-    for (const SkippedRun& s : res.skipped) why += "\n  " + s.path + ": " + s.reason;
-    input_error("report kind 'cutting': no usable run:", why);
-  }
-  const RunRecord& run = set.runs[0];
-  auto test = run.text.find("test");
-  if (test == run.text.end() || test->second != "cutting")
-    input_error("report kind 'cutting': run file '", run.source, "' is a '",
-                test == run.text.end() ? std::string("(no test attribute)") : test->second,
-                "' run, expected test = 'cutting' (tests_lab/tool_cutting_2d.lua)");
-  for (const char* k : kRequired) run.column(k);  // InputError naming the file and the missing series
-  res.runs_used = 1;
+  const RunRecord& run = single_run_of_test(req.sets.at(0), res, "cutting", "tests_lab/tool_cutting_2d.lua",
+                                            {std::begin(kRequired), std::end(kRequired)});
 
   const auto& x = run.column("distance");
   const std::vector<double> xmm = scaled(x, 1e3);

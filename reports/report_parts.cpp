@@ -494,4 +494,31 @@ std::vector<RunProperties> extract_set(const RunSet& set, const ExtractOptions& 
   return out;
 }
 
+std::vector<double> scaled(const std::vector<double>& v, double s) {
+  std::vector<double> o(v);
+  for (double& x : o) x *= s;
+  return o;
+}
+
+const RunRecord& single_run_of_test(const RunSet& set, ReportResult& res, const std::string& test,
+                                    const std::string& protocols, const std::vector<const char*>& required) {
+  res.skipped = set.skipped;
+  if (set.runs.size() + set.skipped.size() != 1)
+    input_error("report kind '", test, "' takes one run file, got ", set.runs.size() + set.skipped.size());
+  if (set.runs.empty()) {
+    std::string why;
+    for (const SkippedRun& s : res.skipped) why += "\n  " + s.path + ": " + s.reason;
+    input_error("report kind '", test, "': no usable run:", why);
+  }
+  const RunRecord& run = set.runs[0];
+  auto it = run.text.find("test");
+  if (it == run.text.end() || it->second != test)
+    input_error("report kind '", test, "': run file '", run.source, "' is a '",
+                it == run.text.end() ? std::string("(no test attribute)") : it->second, "' run, expected test = '",
+                test, "' (", protocols, ")");
+  for (const char* k : required) run.column(k);  // InputError naming the file and the missing series
+  res.runs_used = 1;
+  return run;
+}
+
 }  // namespace demlab::report

@@ -44,6 +44,14 @@ PlotSeries fit_series(const Fit& f, double lo, double hi, const std::string& tit
 // File stem of a relation's figure: "rel_" + id with '.' → '_'.
 std::string relation_file_name(const std::string& id);
 
+// v × s, element by element (a series in the unit of a figure's axis).
+std::vector<double> scaled(const std::vector<double>& v, double s);
+// The one run of a set that a protocol's own report takes (kind "cutting",
+// test "cutting", ...): InputError when the set holds more or none usable, or
+// when the run's test is another or a series in `required` is missing. The
+// set's skipped runs are copied into res.
+const RunRecord& single_run_of_test(const RunSet& set, ReportResult& res, const std::string& test,
+                                    const std::string& protocols, const std::vector<const char*>& required);
 // Markdown.
 std::string md_runs_table(const std::vector<RunProperties>& runs);
 std::string md_fits_table(const std::vector<Relation>& relations);
