@@ -15,11 +15,6 @@ namespace {
 
 const char* const kRequired[] = {"force", "displacement", "stress_bts", "expansion", "broken_tension", "broken_shear"};
 
-std::string text(const RunRecord& r, const char* key) {
-  auto it = r.text.find(key);
-  return it == r.text.end() || it->second.empty() ? "–" : it->second;
-}
-
 std::string stop_reason(const RunRecord& r) {
   const std::string* s = r.find_text("stop");
   return s ? *s : "–";
@@ -119,10 +114,10 @@ ReportResult write_brazilian_report(const ReportRequest& req) {
   j["kind"] = "brazilian";
   j["source"] = run.source;
   j["dim"] = dim;
-  j["material"] = text(run, "material");
-  j["protocol"] = text(run, "protocol");
-  j["program_version"] = text(run, "program_version");
-  j["git_revision"] = text(run, "git_revision");
+  j["material"] = attr_or_dash(run, "material");
+  j["protocol"] = attr_or_dash(run, "protocol");
+  j["program_version"] = attr_or_dash(run, "program_version");
+  j["git_revision"] = attr_or_dash(run, "git_revision");
   j["sigma_t_bts"] = jnum(sigma_t);
   j["peak_force"] = jnum(F_max);
   j["peak_displacement"] = jnum(run.meta_or_nan("peak_displacement"));
@@ -143,9 +138,9 @@ ReportResult write_brazilian_report(const ReportRequest& req) {
 
   std::string md;
   md += "# Brazilian test report: " + std::filesystem::path(run.source).filename().string() + "\n\n";
-  md += cat("- run file: `", run.source, "`\n- protocol: ", text(run, "protocol"), "; material: ", text(run, "material"),
-            "; law: ", text(run, "law"), "; ", dim, "D\n- written by demlab ", text(run, "program_version"), " (",
-            text(run, "git_revision"), ") at ", text(run, "created"), "\n\n");
+  md += cat("- run file: `", run.source, "`\n- protocol: ", attr_or_dash(run, "protocol"), "; material: ", attr_or_dash(run, "material"),
+            "; law: ", attr_or_dash(run, "law"), "; ", dim, "D\n- written by demlab ", attr_or_dash(run, "program_version"), " (",
+            attr_or_dash(run, "git_revision"), ") at ", attr_or_dash(run, "created"), "\n\n");
   md += "| quantity | value |\n|---|---|\n";
   md += "| σt,BTS = 2 F_max/(π D t) [MPa] | " + num(sigma_t / 1e6) + " |\n";
   md += "| target σt of the material file [MPa] | " + num(target_st / 1e6) + " (σt,BTS / σt = " +

@@ -17,11 +17,6 @@ const char* const kRequired[] = {"distance", "force_x", "force_y", "tool_tempera
 
 double meta(const RunRecord& r, const std::string& key) { return r.meta_or_nan(key); }
 
-std::string text(const RunRecord& r, const char* key) {
-  auto it = r.text.find(key);
-  return it == r.text.end() || it->second.empty() ? "–" : it->second;
-}
-
 // Mean and extreme of y over the rows with x > from (NaN rows left out).
 struct Stat {
   double mean = NAN, min = NAN, max = NAN;
@@ -130,10 +125,10 @@ ReportResult write_cutting_report(const ReportRequest& req) {
   nlohmann::json j;
   j["kind"] = "cutting";
   j["source"] = run.source;
-  j["material"] = text(run, "material");
-  j["protocol"] = text(run, "protocol");
-  j["program_version"] = text(run, "program_version");
-  j["git_revision"] = text(run, "git_revision");
+  j["material"] = attr_or_dash(run, "material");
+  j["protocol"] = attr_or_dash(run, "protocol");
+  j["program_version"] = attr_or_dash(run, "program_version");
+  j["git_revision"] = attr_or_dash(run, "git_revision");
   j["velocity"] = jnum(meta(run, "velocity"));
   j["depth"] = jnum(meta(run, "depth"));
   j["travel"] = jnum(travel);
@@ -157,9 +152,9 @@ ReportResult write_cutting_report(const ReportRequest& req) {
 
   std::string md;
   md += "# Cutting report: " + std::filesystem::path(run.source).filename().string() + "\n\n";
-  md += cat("- run file: `", run.source, "`\n- protocol: ", text(run, "protocol"), "; material: ", text(run, "material"),
-            "; law: ", text(run, "law"), "\n- written by demlab ", text(run, "program_version"), " (",
-            text(run, "git_revision"), ") at ", text(run, "created"),
+  md += cat("- run file: `", run.source, "`\n- protocol: ", attr_or_dash(run, "protocol"), "; material: ", attr_or_dash(run, "material"),
+            "; law: ", attr_or_dash(run, "law"), "\n- written by demlab ", attr_or_dash(run, "program_version"), " (",
+            attr_or_dash(run, "git_revision"), ") at ", attr_or_dash(run, "created"),
             "\n- forces are those the rock exerts on the tool; the tool moves along +x, so F_x < 0 resists it\n\n");
   md += "## Cut\n\n| quantity | value |\n|---|---|\n";
   md += "| tool speed [m/s] | " + num(meta(run, "velocity")) + " |\n";

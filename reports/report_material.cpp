@@ -15,11 +15,6 @@
 namespace demlab::report {
 namespace {
 
-std::string attr(const RunRecord& r, const char* key) {
-  auto it = r.text.find(key);
-  return it == r.text.end() || it->second.empty() ? "–" : it->second;
-}
-
 double seed_of(const RunRecord& r) {
   auto it = r.number.find("seed");
   return it == r.number.end() ? NAN : it->second;
@@ -130,8 +125,8 @@ ReportResult write_material_report(const ReportRequest& req) {
   nlohmann::json j;
   j["kind"] = "material";
   j["label"] = set.label;
-  j["material"] = attr(first, "material");
-  j["law"] = attr(first, "law");
+  j["material"] = attr_or_dash(first, "material");
+  j["law"] = attr_or_dash(first, "law");
   j["dim"] = props.front().dim;
   j["sign_convention"] = "tension positive; sigma_c, sigma_t and the elastic limits are magnitudes";
   j["conventions"] = {
@@ -166,9 +161,9 @@ ReportResult write_material_report(const ReportRequest& req) {
   j["figures"] = nlohmann::json::array({"curves.png"});
 
   std::string md;
-  md += "# Material report: " + attr(first, "material") + (set.label.empty() ? std::string() : " (" + set.label + ")") + "\n\n";
+  md += "# Material report: " + attr_or_dash(first, "material") + (set.label.empty() ? std::string() : " (" + set.label + ")") + "\n\n";
   md += cat("- ", m.compression_runs, " compression and ", m.tension_runs, " tension run(s) of one material (", props.front().dim,
-            "D, law ", attr(first, "law"), "), ", res.skipped.size(), " input(s) skipped\n",
+            "D, law ", attr_or_dash(first, "law"), "), ", res.skipped.size(), " input(s) skipped\n",
             "- each property is extracted per run, then mean ± sd over the runs of its test (sample sd, n − 1; no sd "
             "for one run)\n- E', ν', E, ν are the compression runs', as a material file's macro E and ν; ",
             props.front().conversion, "\n",

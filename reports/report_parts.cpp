@@ -494,6 +494,11 @@ std::vector<RunProperties> extract_set(const RunSet& set, const ExtractOptions& 
   return out;
 }
 
+std::string attr_or_dash(const RunRecord& run, const char* key) {
+  auto it = run.text.find(key);
+  return it == run.text.end() || it->second.empty() ? "–" : it->second;
+}
+
 std::vector<double> scaled(const std::vector<double>& v, double s) {
   std::vector<double> o(v);
   for (double& x : o) x *= s;

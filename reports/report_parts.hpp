@@ -44,6 +44,8 @@ PlotSeries fit_series(const Fit& f, double lo, double hi, const std::string& tit
 // File stem of a relation's figure: "rel_" + id with '.' → '_'.
 std::string relation_file_name(const std::string& id);
 
+// A text attribute of a run file ("material", "protocol", ...), "–" when absent or empty.
+std::string attr_or_dash(const RunRecord& run, const char* key);
 // v × s, element by element (a series in the unit of a figure's axis).
 std::vector<double> scaled(const std::vector<double>& v, double s);
 // The one run of a set that a protocol's own report takes (kind "cutting",

@@ -8,11 +8,6 @@
 namespace demlab::report {
 namespace {
 
-std::string attr(const RunRecord& r, const char* key) {
-  auto it = r.text.find(key);
-  return it == r.text.end() || it->second.empty() ? "–" : it->second;
-}
-
 std::string no_usable_run(const RunSet& set, const std::vector<SkippedRun>& skipped) {
   std::string why;
   for (const SkippedRun& s : skipped) why += "\n  " + s.path + ": " + s.reason;
@@ -44,11 +39,11 @@ ReportResult write_run_report(const ReportRequest& req) {
   nlohmann::json j = run_json(p);
   j["kind"] = "run";
   j["sign_convention"] = "tension positive; sigma_c and sigma_t are magnitudes";
-  j["law"] = attr(run, "law");
-  j["material"] = attr(run, "material");
-  j["protocol"] = attr(run, "protocol");
-  j["program_version"] = attr(run, "program_version");
-  j["git_revision"] = attr(run, "git_revision");
+  j["law"] = attr_or_dash(run, "law");
+  j["material"] = attr_or_dash(run, "material");
+  j["protocol"] = attr_or_dash(run, "protocol");
+  j["program_version"] = attr_or_dash(run, "program_version");
+  j["git_revision"] = attr_or_dash(run, "git_revision");
   j["seed"] = jnum(run.number.count("seed") ? run.number.at("seed") : NAN);
   j["skipped"] = skipped_json(res.skipped);
   nlohmann::json figs = nlohmann::json::array();
@@ -60,10 +55,10 @@ ReportResult write_run_report(const ReportRequest& req) {
   std::string md;
   md += "# Run report: " + std::filesystem::path(p.source).filename().string() + "\n\n";
   md += cat("- run file: `", p.source, "`\n- test: ", test_name(p.test), p.test_inferred ? " (inferred from the strain sign)" : "",
-            ", ", p.dim, "D\n- protocol: ", attr(run, "protocol"), "; material: ", attr(run, "material"), "; law: ",
-            attr(run, "law"), "; seed: ", run.number.count("seed") ? num(run.number.at("seed"), 12) : std::string("–"),
-            "\n- written by demlab ", attr(run, "program_version"), " (", attr(run, "git_revision"), ") at ",
-            attr(run, "created"), "\n- sign convention: tension positive; strengths are magnitudes\n\n");
+            ", ", p.dim, "D\n- protocol: ", attr_or_dash(run, "protocol"), "; material: ", attr_or_dash(run, "material"), "; law: ",
+            attr_or_dash(run, "law"), "; seed: ", run.number.count("seed") ? num(run.number.at("seed"), 12) : std::string("–"),
+            "\n- written by demlab ", attr_or_dash(run, "program_version"), " (", attr_or_dash(run, "git_revision"), ") at ",
+            attr_or_dash(run, "created"), "\n- sign convention: tension positive; strengths are magnitudes\n\n");
   md += "## Macro properties\n\n| property | value |\n|---|---|\n";
   md += "| E' (apparent" + std::string(p.dim == 2 ? ", plane strain" : "") + ") | " + stress(p.E_prime) + " |\n";
   md += "| ν' | " + num(p.nu_prime) + " |\n";

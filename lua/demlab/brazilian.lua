@@ -26,6 +26,7 @@
 local util = require "demlab.util"
 local materials = require "demlab.materials"
 local snapshots = require "demlab.snapshots"
+local quasistatic = require "demlab.quasistatic"
 
 local Bz = {}
 
@@ -195,23 +196,12 @@ function Bz.load(spec, opts)
   res.peak_displacement = peak_row > 0 and res.displacement[peak_row] or 0
   res.broken_tension_total = res.broken_tension[n] or 0
   res.broken_shear_total = res.broken_shear[n] or 0
-  Bz.certificate_window(res)
+  res.unbalanced_mean, res.unbalanced_max = quasistatic.unbalanced_window(res.force, res.unbalanced, peak_row, peak)
   res.expansion_compliance = Bz.fit_expansion(res)
   util.say(o.label, "%s after %d steps (%d rows): F_max %s at displacement %.4g m; sigma_t,BTS = 2 F/(pi D t) = %s " ..
     "(D %s, t %s); bonds broken %d tension / %d shear", stop, taken, n, util.si(peak, "N"), res.peak_displacement,
     util.si(res.sigma_t, "Pa"), util.si(g.D, "m"), util.si(g.t, "m"), res.broken_tension_total, res.broken_shear_total)
   return res
-end
-
--- The unbalanced-force ratio over the loaded rows (F >= 10 % of F_max) up to the peak, as for the uniaxial tests.
-function Bz.certificate_window(res)
-  local s, m, n = 0.0, 0.0, 0
-  for k = 1, res.peak_row do
-    if res.force[k] >= 0.1 * res.peak_force then
-      s, m, n = s + res.unbalanced[k], math.max(m, res.unbalanced[k]), n + 1
-    end
-  end
-  res.unbalanced_mean, res.unbalanced_max = n > 0 and s / n or 0 / 0, m
 end
 
 -- The slope ΔD_x / F [m/N] by least squares through the origin over the rows

@@ -91,6 +91,20 @@ Q.certificate_defaults = {
   unbalanced = 0.05,   -- mean unbalanced-force ratio up to the peak must stay below this
 }
 
+-- The certificate's window: the mean and the largest unbalanced-force ratio
+-- over the loaded rows (|load| >= 10 % of the peak) up to the peak row;
+-- before that the contact forces are near zero and the ratio means nothing.
+-- load, unbalanced: the rows' load (stress or force) and ratio; peak: |load| at the peak.
+function Q.unbalanced_window(load, unbalanced, peak_row, peak)
+  local sum, largest, n = 0.0, 0.0, 0
+  for k = 1, peak_row do
+    if math.abs(load[k]) >= 0.1 * peak then
+      sum, largest, n = sum + unbalanced[k], math.max(largest, unbalanced[k]), n + 1
+    end
+  end
+  return n > 0 and sum / n or 0 / 0, largest
+end
+
 -- The certificate from the unbalanced-force ratio of a loading result
 -- (demlab.uniaxial.load). Returns {ok, mean, max, threshold}.
 function Q.certify(result, opts)

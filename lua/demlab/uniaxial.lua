@@ -31,6 +31,8 @@ local util = require "demlab.util"
 local specimen = require "demlab.specimen"
 local snapshots = require "demlab.snapshots"
 local servo = require "demlab.servo"
+local quasistatic = require "demlab.quasistatic"
+local materials = require "demlab.materials"
 
 local U = {}
 
@@ -60,7 +62,6 @@ U.defaults = {
 -- The test material's contact stiffness [N/m] for the servo (per unit
 -- thickness × thickness in 2D).
 local function servo_stiffness(spec)
-  local materials = require "demlab.materials"
   local k = spec.micro[materials.roles(spec.material).normal_stiffness]
   return k * (spec.dim == 2 and spec.thickness or 1)
 end
@@ -241,7 +242,6 @@ function U.load(spec, opts)
   if o.record and confined then demlab.units{stress_lateral = "Pa", confinement_error = "1"} end
   -- a boundary started at V at once sends a stress step √(ρK) V through the
   -- specimen; accelerate over a few wave transits instead
-  local materials = require "demlab.materials"
   local kn = spec.micro[materials.roles(spec.material).normal_stiffness]
   local k_mod = kn and materials.modulus(kn, dim, spec.r_mean) or E_target
   local transit = L0 * math.sqrt(spec.material.density / k_mod)
@@ -376,15 +376,7 @@ function U.load(spec, opts)
     strain_lateral = res.lateral, stress_axial = res.stress, bonds_intact = res.bonds_intact}}
   res.E_prime, res.nu_prime = ex and ex.E_prime or 0 / 0, ex and ex.nu_prime or 0 / 0
   res.extract_note = why
-  -- the certificate window: loaded rows (|σ| >= 10 % of the peak) up to the
-  -- peak; before that the contact forces are near zero and the ratio means nothing
-  local us, umax, nu_ = 0.0, 0.0, 0
-  for k = 1, peak_row do
-    if math.abs(res.stress[k]) >= 0.1 * peak then
-      us, umax, nu_ = us + res.unbalanced[k], math.max(umax, res.unbalanced[k]), nu_ + 1
-    end
-  end
-  res.unbalanced_mean, res.unbalanced_max = nu_ > 0 and us / nu_ or 0 / 0, umax
+  res.unbalanced_mean, res.unbalanced_max = quasistatic.unbalanced_window(res.stress, res.unbalanced, peak_row, peak)
   if confined then res.confinement, res.residual = o.confinement, res.stress[n] end
   res.broken_tension_total = res.broken_tension[n] or 0
   res.broken_shear_total = res.broken_shear[n] or 0
