@@ -70,16 +70,27 @@ ThreadPool::~ThreadPool() {
 }
 
 namespace {
-constexpr uint64_t pack(uint32_t front, uint32_t back) { return static_cast<uint64_t>(back) << 32 | front; }
-constexpr uint32_t front_of(uint64_t r) { return static_cast<uint32_t>(r); }
-constexpr uint32_t back_of(uint64_t r) { return static_cast<uint32_t>(r >> 32); }
+// A share's word: the pass's tag (the low 24 bits of its generation) and the
+// block range [front, back), 20 bits each. A tag repeats after 16.7 million
+// passes (hours of stepping), so a worker that wakes late cannot mistake a
+// later pass for its own.
+constexpr int kBlockBits = 20;
+constexpr uint64_t kBlockMask = (uint64_t{1} << kBlockBits) - 1;
+constexpr int kMaxPooledBlocks = static_cast<int>(kBlockMask);
+constexpr uint64_t tag_of_generation(uint64_t generation) { return generation & 0xffffff; }
+constexpr uint64_t pack(uint64_t tag, uint64_t front, uint64_t back) {
+  return tag << (2 * kBlockBits) | back << kBlockBits | front;
+}
+constexpr uint64_t tag_of(uint64_t r) { return r >> (2 * kBlockBits); }
+constexpr uint64_t front_of(uint64_t r) { return r & kBlockMask; }
+constexpr uint64_t back_of(uint64_t r) { return (r >> kBlockBits) & kBlockMask; }
 }  // namespace
 
-bool ThreadPool::take_front(int share, int& block) {
+bool ThreadPool::take_front(int share, uint64_t tag, int& block) {
   std::atomic<uint64_t>& range = shares_[share].range;
   uint64_t r = range.load(std::memory_order_relaxed);
-  while (front_of(r) < back_of(r)) {
-    if (range.compare_exchange_weak(r, pack(front_of(r) + 1, back_of(r)), std::memory_order_relaxed)) {
+  while (tag_of(r) == tag && front_of(r) < back_of(r)) {
+    if (range.compare_exchange_weak(r, pack(tag, front_of(r) + 1, back_of(r)), std::memory_order_relaxed)) {
       block = static_cast<int>(front_of(r));
       return true;
     }
@@ -87,11 +98,11 @@ bool ThreadPool::take_front(int share, int& block) {
   return false;
 }
 
-bool ThreadPool::take_back(int share, int& block) {
+bool ThreadPool::take_back(int share, uint64_t tag, int& block) {
   std::atomic<uint64_t>& range = shares_[share].range;
   uint64_t r = range.load(std::memory_order_relaxed);
-  while (front_of(r) < back_of(r)) {
-    if (range.compare_exchange_weak(r, pack(front_of(r), back_of(r) - 1), std::memory_order_relaxed)) {
+  while (tag_of(r) == tag && front_of(r) < back_of(r)) {
+    if (range.compare_exchange_weak(r, pack(tag, front_of(r), back_of(r) - 1), std::memory_order_relaxed)) {
       block = static_cast<int>(back_of(r) - 1);
       return true;
     }
@@ -99,47 +110,61 @@ bool ThreadPool::take_back(int share, int& block) {
   return false;
 }
 
-void ThreadPool::run_blocks(int thread) {
-  auto run = [this](int b) {
-    try {
-      job_(ctx_, b);
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (!error_) error_ = std::current_exception();
-    }
-  };
-  int b;
-  while (take_front(thread, b)) run(b);
-  for (int k = 1; k < threads_; ++k) {
-    const int victim = (thread + k) % threads_;
-    while (take_back(victim, b)) run(b);
+void ThreadPool::run_block(const Pass& pass, int block) {
+  try {
+    pass.job(pass.ctx, block);
+  } catch (...) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!error_) error_ = std::current_exception();
+  }
+  if (blocks_done_.fetch_add(1, std::memory_order_acq_rel) + 1 == pass.blocks) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    done_.notify_one();
   }
 }
 
+int ThreadPool::run_blocks(int thread, const Pass& pass) {
+  const uint64_t tag = tag_of_generation(pass.generation);
+  int ran = 0, b;
+  while (take_front(thread, tag, b)) run_block(pass, b), ++ran;
+  for (int k = 1; k < threads_; ++k) {
+    const int victim = (thread + k) % threads_;
+    while (take_back(victim, tag, b)) run_block(pass, b), ++ran;
+  }
+  return ran;
+}
+
 void ThreadPool::dispatch(int blocks, Job job, void* ctx) {
-  if (threads_ == 1 || blocks <= 1) {
+  // Beyond the tag's block range (a billion particles) the pass runs inline:
+  // the same results, one thread.
+  if (threads_ == 1 || blocks <= 1 || blocks > kMaxPooledBlocks) {
     for (int b = 0; b < blocks; ++b) job(ctx, b);
     return;
   }
+  Pass pass;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     job_ = job;
     ctx_ = ctx;
     blocks_ = blocks;
     error_ = nullptr;
-    pending_.store(threads_ - 1, std::memory_order_relaxed);
+    blocks_done_.store(0, std::memory_order_relaxed);
+    const uint64_t generation = generation_.load(std::memory_order_relaxed) + 1;
+    const uint64_t tag = tag_of_generation(generation);
     for (int t = 0; t < threads_; ++t) {
-      const auto begin = static_cast<uint32_t>(static_cast<int64_t>(blocks) * t / threads_);
-      const auto end = static_cast<uint32_t>(static_cast<int64_t>(blocks) * (t + 1) / threads_);
-      shares_[t].range.store(pack(begin, end), std::memory_order_relaxed);
+      const auto begin = static_cast<uint64_t>(static_cast<int64_t>(blocks) * t / threads_);
+      const auto end = static_cast<uint64_t>(static_cast<int64_t>(blocks) * (t + 1) / threads_);
+      shares_[t].range.store(pack(tag, begin, end), std::memory_order_relaxed);
     }
-    generation_.fetch_add(1, std::memory_order_release);
+    generation_.store(generation, std::memory_order_release);
+    pass = {generation, job, ctx, blocks};
   }
   wake_.notify_all();
-  run_blocks(0);
-  if (!spin_until([this] { return pending_.load(std::memory_order_acquire) == 0; })) {
+  run_blocks(0, pass);
+  const auto all_done = [this, blocks] { return blocks_done_.load(std::memory_order_acquire) == blocks; };
+  if (!spin_until(all_done)) {
     std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [this] { return pending_.load(std::memory_order_acquire) == 0; });
+    done_.wait(lock, all_done);
   }
   std::exception_ptr error;
   {
@@ -151,19 +176,18 @@ void ThreadPool::dispatch(int blocks, Job job, void* ctx) {
 
 void ThreadPool::work(int thread) {
   uint64_t seen = 0;
+  bool late = false;  // claimed no block of the last pass it woke for
   for (;;) {
-    spin_until([&] { return generation_.load(std::memory_order_acquire) != seen; });
+    if (!late) spin_until([&] { return generation_.load(std::memory_order_acquire) != seen; });
+    Pass pass;
     {
       std::unique_lock<std::mutex> lock(mutex_);
       wake_.wait(lock, [&] { return generation_.load(std::memory_order_acquire) != seen; });
       if (stop_) return;
-      seen = generation_.load(std::memory_order_acquire);
+      pass = {generation_.load(std::memory_order_relaxed), job_, ctx_, blocks_};
     }
-    run_blocks(thread);
-    if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      done_.notify_one();
-    }
+    seen = pass.generation;
+    late = run_blocks(thread, pass) == 0;
   }
 }
 

@@ -13,12 +13,24 @@
 // and add the partials in block order, so every result is the same for any
 // thread count (and the same as with no pool at all).
 //
+// A pass is over when its last block has run, whoever ran it: the caller
+// never waits for a worker that has nothing left to do. On a machine whose
+// cores are taken by other work a worker may not be scheduled for
+// milliseconds; the caller then runs the whole pass itself, as one thread
+// would, instead of sleeping until the worker wakes to find the pass done.
+// A worker joins a pass only by claiming a block of that same pass (each
+// share's range carries the pass's tag), so one that wakes late can never
+// run a block of a later pass with the earlier pass's function.
+//
 // Workers spin for a while (kSpinTime), then sleep on a condition variable:
 // a step makes three passes with serial work between them (the walls, a
 // Verlet rebuild) of up to a few hundred microseconds, so the spin saves the
 // wake-up latency (tens of microseconds on a virtual machine), and sleeping
 // keeps an idle simulation (a Lua protocol between steps, a shared machine)
-// from burning a core.
+// from burning a core. A worker that comes too late to claim any block of
+// the passes it wakes for spins no more until it has claimed one again: the
+// cores are busy elsewhere, and its spinning would take time from them and
+// from the caller.
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -50,15 +62,25 @@ class ThreadPool {
 
  private:
   using Job = void (*)(void*, int);
+  // What a worker needs of one pass, read under the mutex in one go.
+  struct Pass {
+    uint64_t generation = 0;
+    Job job = nullptr;
+    void* ctx = nullptr;
+    int blocks = 0;
+  };
   void dispatch(int blocks, Job job, void* ctx);
   void work(int thread);
-  void run_blocks(int thread);
-  bool take_front(int share, int& block);
-  bool take_back(int share, int& block);
+  // Runs blocks of the pass until none is left to claim; the number run.
+  int run_blocks(int thread, const Pass& pass);
+  void run_block(const Pass& pass, int block);
+  bool take_front(int share, uint64_t tag, int& block);
+  bool take_back(int share, uint64_t tag, int& block);
 
-  // The blocks [front, back) of a share not yet taken, packed in one word so
-  // that the owner (from the front) and a thief (from the back) claim with
-  // one compare-and-swap each. A cache line each: no false sharing.
+  // The blocks [front, back) of a share not yet taken and the tag of their
+  // pass, packed in one word so that the owner (from the front) and a thief
+  // (from the back) claim with one compare-and-swap each. A cache line each:
+  // no false sharing.
   struct alignas(64) Share {
     std::atomic<uint64_t> range{0};
   };
@@ -68,7 +90,7 @@ class ThreadPool {
   std::mutex mutex_;
   std::condition_variable wake_, done_;
   std::atomic<uint64_t> generation_{0};
-  std::atomic<int> pending_{0};
+  std::atomic<int> blocks_done_{0};
   std::unique_ptr<Share[]> shares_;
   bool stop_ = false;
   Job job_ = nullptr;

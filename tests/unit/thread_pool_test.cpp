@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include "engine/core/thread_pool.hpp"
@@ -39,6 +41,31 @@ TEST(ThreadPool, AnExceptionOnAnyThreadReachesTheCaller) {
   std::atomic<int> after{0};
   pool.run(4, [&](int) { after.fetch_add(1); });
   EXPECT_EQ(after.load(), 4);
+}
+
+// The caller finishes a pass without waiting for a worker that claimed
+// nothing, so a worker may wake for a pass that is already over while the
+// next one is under way. Each pass here writes its own number into every
+// block; a worker that ran a block of one pass with another pass's function
+// would leave a wrong number or a block run twice. Short passes of 2-3
+// blocks on 2 threads, the occasional slow block, make late workers common.
+TEST(ThreadPool, ALateWorkerNeverRunsAnotherPassesBlocks) {
+  ThreadPool pool(2);
+  constexpr int kMaxBlocks = 3;
+  std::vector<std::atomic<int>> pass_of(kMaxBlocks), runs(kMaxBlocks);
+  for (int pass = 1; pass <= 20000; ++pass) {
+    const int blocks = 2 + pass % 2;
+    for (int b = 0; b < blocks; ++b) runs[b].store(0);
+    pool.run(blocks, [&, pass](int b) {
+      if (pass % 97 == 0) std::this_thread::sleep_for(std::chrono::microseconds(200));
+      pass_of[b].store(pass);
+      runs[b].fetch_add(1);
+    });
+    for (int b = 0; b < blocks; ++b) {
+      ASSERT_EQ(runs[b].load(), 1) << "pass " << pass << ", block " << b;
+      ASSERT_EQ(pass_of[b].load(), pass) << "pass " << pass << ", block " << b;
+    }
+  }
 }
 
 TEST(ThreadPool, DefaultThreadsAreAtLeastOne) {
