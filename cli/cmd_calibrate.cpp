@@ -39,9 +39,6 @@ void print_summary(const CalibrationResult& res) {
   for (const TargetResult& r : res.targets)
     std::cerr << "  " << r.key << ": target " << r.target << ", achieved " << r.mean << " ± " << r.sd
               << (r.within ? "  (within tolerance)" : "  (MISSED)") << "\n";
-  for (const CalibrationTarget* t : res.not_matched)
-    std::cerr << "  " << t->key << ": target " << res.calibrated.macro.*t->value
-              << "  (not matched by calibrate yet: needs " << t->needs << ")\n";
   for (const auto& msg : res.messages) std::cerr << "  note: " << msg << "\n";
   std::cerr << "calibration: " << res.virtual_tests << " virtual tests in " << res.seconds << " s; chosen: iteration "
             << res.chosen_iteration << " of " << res.steps.size() << "\n";
@@ -80,6 +77,13 @@ int calibrate_main(int argc, char** argv, const CalibrateCommand& command) {
       "tension", po::value(&o.tension_protocol), "tension protocol (default tests_lab/uniaxial_tension_<dim>d.lua)")(
       "brazilian", po::value(&o.brazilian_protocol),
       "Brazilian protocol, run when the material gives sigma_t_brazilian (default tests_lab/brazilian_<dim>d.lua)")(
+      "confined", po::value(&o.confined_protocol),
+      "confined compression protocol, run when the material gives friction_angle or hoek_brown_mi "
+      "(default tests_lab/triaxial_<dim>d.lua)")(
+      "confinement-ratio", po::value(&o.confinement_ratio)->default_value(0.1, "0.1"),
+      "the confined test's sigma_3 over the target sigma_c")(
+      "tol-phi", po::value(&o.tol_phi)->default_value(2.0, "2"), "absolute tolerance on friction_angle [deg]")(
+      "tol-mi", po::value(&o.tol_mi)->default_value(0.1, "0.1"), "relative tolerance on hoek_brown_mi")(
       "relations", po::value(&o.relation_table)->default_value("auto"),
       "first guess: 'auto' (the shipped materials/relations_<dim>d.csv, if any), a sweep's results.csv, "
       "or 'none' (the material's own parameters)")(
@@ -113,7 +117,8 @@ int cmd_calibrate(int argc, char** argv) {
        "Finds micro parameters whose virtual compression and tension tests reproduce the material's\n"
        "macro targets (E, nu, sigma_c, sigma_t), writes them as a new material file and a report.\n"
        "A material's sigma_t_brazilian is matched by the Brazilian test (instead of, or beside, sigma_t);\n"
-       "friction_angle and hoek_brown_mi are reported, not matched yet.\n"
+       "its friction_angle (or hoek_brown_mi) by the contact friction, from a confined compression test\n"
+       "at sigma_3 = --confinement-ratio x sigma_c beside the uniaxial one.\n"
        "MATERIAL is a material file, a name from materials/, or 'default' (the embedded default).\n"
        "Exits 4 when a target is missed (demlab --help: Exit status).",
        "", true});

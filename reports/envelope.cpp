@@ -28,6 +28,18 @@ void check_points(const char* what, const std::vector<double>& s3, const std::ve
 double mohr_coulomb_q(double phi) { return (1 + std::sin(phi)) / (1 - std::sin(phi)); }
 double mohr_coulomb_sigma_c(double c, double phi) { return 2 * c * std::cos(phi) / (1 - std::sin(phi)); }
 
+double mohr_coulomb_phi_two_point(double sigma_c, double sigma3, double sigma1) {
+  const double q = (sigma1 - sigma_c) / sigma3;
+  if (!(sigma3 > 0) || !(q > 0)) return NAN;
+  return std::asin((q - 1) / (q + 1));
+}
+
+double hoek_brown_mi_two_point(double sigma_c, double sigma3, double sigma1) {
+  const double d = (sigma1 - sigma3) / sigma_c;
+  if (!(sigma3 > 0) || !(sigma_c > 0) || !(d >= 1)) return NAN;
+  return (d * d - 1) * sigma_c / sigma3;
+}
+
 MohrCoulombFit fit_mohr_coulomb(const std::vector<double>& sigma3, const std::vector<double>& sigma1) {
   check_points("Mohr-Coulomb", sigma3, sigma1, 2);
   MohrCoulombFit m;

@@ -56,6 +56,14 @@ struct HoekBrownFit {
 double mohr_coulomb_q(double phi);
 double mohr_coulomb_sigma_c(double c, double phi);
 
+// The criteria through two peaks, the uniaxial σc and one confined (σ3 > 0,
+// σ1), solved for the parameter that is left: calibrate's two-test
+// envelope. φ [rad] from q = (σ1 − σc)/σ3, sin φ = (q − 1)/(q + 1);
+// m_i = ((σ1 − σ3)²/σc² − 1) σc/σ3 with σci = σc. NaN where the two points
+// admit none (σ3 ≤ 0, q ≤ 0, σ1 − σ3 < σc).
+double mohr_coulomb_phi_two_point(double sigma_c, double sigma3, double sigma1);
+double hoek_brown_mi_two_point(double sigma_c, double sigma3, double sigma1);
+
 // InputError when the lengths differ, a value is not finite, fewer than 2
 // distinct σ3 are given (a line through one σ3 has no slope), or the slope
 // q ≤ 0 (σ1 falling with σ3 has no friction angle).

@@ -17,6 +17,7 @@
 #include "engine/io/run_file.hpp"
 #include "engine/laws/registry.hpp"
 #include "materials/material_write.hpp"
+#include "reports/envelope.hpp"
 #include "reports/extract.hpp"
 #include "reports/gnuplot.hpp"
 #include "study/jobs.hpp"
@@ -32,6 +33,8 @@ namespace fs = std::filesystem;
 
 constexpr double kMaxStep = 0.6931471805599453;  // log(2): no group moves by more than ×2 per iteration
 constexpr double kKtMin = 1e-3, kKtMax = 10.0, kRtMin = 0.05, kRtMax = 50.0;
+constexpr double kMuMin = 0.05, kMuMax = 5.0;
+constexpr double kRadToDeg = 180.0 / M_PI;
 
 std::string fmt(double v, int digits = 4) { return format_g(v, digits); }
 
@@ -96,6 +99,8 @@ struct Runner {
           j.argv.push_back("--set");
           j.argv.push_back(k + "=" + v);
         }
+        if (tests[k] == VirtualTest::confined)
+          j.argv.insert(j.argv.end(), {"--set", "confinement_ratio=" + format_g(o.confinement_ratio, 17)});
         j.log_path = run + ".log";
         j.lock_path = run + ".lock";
         jobs.push_back(j);
@@ -117,7 +122,22 @@ struct Runner {
   }
 
   static std::string& run_of(Macro& m, VirtualTest t) {
-    return t == VirtualTest::compression ? m.compression_run : t == VirtualTest::tension ? m.tension_run : m.brazilian_run;
+    switch (t) {
+      case VirtualTest::compression: return m.compression_run;
+      case VirtualTest::tension: return m.tension_run;
+      case VirtualTest::brazilian: return m.brazilian_run;
+      case VirtualTest::confined: return m.confined_run;
+    }
+    return m.compression_run;
+  }
+
+  // The confined peak and the envelope through it and the uniaxial peak.
+  static void collect_confined(Macro& out) {
+    const RunRecord run = read_run_file(out.confined_run);
+    out.sigma_1_confined = extract(run).peak_stress;
+    out.sigma_3_confined = run.meta_or_nan("confinement");
+    out.friction_angle = kRadToDeg * mohr_coulomb_phi_two_point(out.sigma_c, out.sigma_3_confined, out.sigma_1_confined);
+    out.hoek_brown_mi = hoek_brown_mi_two_point(out.sigma_c, out.sigma_3_confined, out.sigma_1_confined);
   }
 
   static void collect(Macro& out, const std::vector<JobResult>& results, const std::vector<Job>& jobs, size_t first,
@@ -140,9 +160,16 @@ struct Runner {
       }
       // σt,BTS = 2 F_max/(π D t) as the protocol records it (lua/demlab/brazilian.lua)
       if (!out.brazilian_run.empty()) out.sigma_t_brazilian = read_run_file(out.brazilian_run).meta_or_nan("sigma_t_bts");
+      if (!out.confined_run.empty()) collect_confined(out);
       out.ok = out.E > 0 && out.sigma_c > 0 && (out.tension_run.empty() || out.sigma_t > 0) &&
                (out.brazilian_run.empty() || out.sigma_t_brazilian > 0);
       if (!out.ok) out.error = "non-positive modulus or strength";
+      if (out.ok && !out.confined_run.empty() && !(std::isfinite(out.friction_angle) && std::isfinite(out.hoek_brown_mi))) {
+        out.ok = false;
+        out.error = "the confined peak sigma_1 = " + fmt(out.sigma_1_confined) + " Pa at sigma_3 = " +
+                    fmt(out.sigma_3_confined) + " Pa and sigma_c = " + fmt(out.sigma_c) +
+                    " Pa admit no envelope (sigma_1 - sigma_3 below sigma_c), see " + out.confined_run;
+      }
     } catch (const std::exception& e) {
       out.ok = false;
       out.error = e.what();
@@ -164,6 +191,8 @@ Macro mean_of(const std::vector<Macro>& runs) {
     m.E += w * r.E, m.nu += w * r.nu, m.sigma_c += w * r.sigma_c, m.sigma_t += w * r.sigma_t;
     m.E_tension += w * r.E_tension;
     m.sigma_t_brazilian += w * r.sigma_t_brazilian;
+    m.sigma_1_confined += w * r.sigma_1_confined, m.sigma_3_confined += w * r.sigma_3_confined;
+    m.friction_angle += w * r.friction_angle, m.hoek_brown_mi += w * r.hoek_brown_mi;
   }
   return m;
 }
@@ -172,6 +201,33 @@ double need_positive(double v, const char* what, const MaterialFile& m) {
   if (!(v > 0) || !std::isfinite(v))
     input_error("material '", m.name, "' (", m.file, "): macro.", what, " = ", v, ", expected a finite value > 0");
   return v;
+}
+
+// A friction target: friction_angle (an absolute tolerance, in degrees) or
+// hoek_brown_mi (relative). The secant on ln μ works on φ − φ_target, or on
+// ln(m_i/m_i,target) (m_i spans an order of magnitude over rock types), its
+// prior slope measured on the calibrated 2D granite: μ 0.5 → 1.0 moved φ
+// 35.7° → 46.9° and m_i 6.24 → 9.25 (bench/RESULTS.md).
+struct FrictionTarget {
+  const char* key = nullptr;  // nullptr: the material gives neither
+  double Macro::*value = nullptr;
+  double target = 0, tol = 0;
+  bool relative = false;
+
+  explicit operator bool() const { return key != nullptr; }
+  double miss(double v) const { return relative ? std::abs(v / target - 1) : std::abs(v - target); }
+  double f(double v) const { return relative ? std::log(v / target) : v - target; }
+  double prior_slope() const { return relative ? 0.57 : 16.2; }
+};
+
+// The primary friction target (friction_angle when given), or the other
+// one, reported beside it when both are given; empty when there is none.
+FrictionTarget friction_target(const MacroTargets& t, const CalibrationOptions& o, bool primary) {
+  const bool phi = std::isfinite(t.friction_angle), mi = std::isfinite(t.hoek_brown_mi);
+  const FrictionTarget by_phi{"friction_angle", &Macro::friction_angle, t.friction_angle, o.tol_phi, false};
+  const FrictionTarget by_mi{"hoek_brown_mi", &Macro::hoek_brown_mi, t.hoek_brown_mi, o.tol_mi, true};
+  if (primary) return phi ? by_phi : mi ? by_mi : FrictionTarget{};
+  return phi && mi ? by_mi : FrictionTarget{};
 }
 
 // After the search had to stop: each target still out of tolerance, with
@@ -185,10 +241,11 @@ void name_unreached(CalibrationResult& res, const MacroTargets& t, const Calibra
     bool relative;
     double tol;
   };
-  const Target targets[] = {{"E", t.E, &Macro::E, true, o.tol_E},
-                            {"nu", t.nu, &Macro::nu, false, o.tol_nu},
-                            {"sigma_c", t.sigma_c, &Macro::sigma_c, true, o.tol_sigma},
-                            {t.tensile_key(), t.tensile_strength(), tensile, true, o.tol_sigma}};
+  std::vector<Target> targets = {{"E", t.E, &Macro::E, true, o.tol_E},
+                                 {"nu", t.nu, &Macro::nu, false, o.tol_nu},
+                                 {"sigma_c", t.sigma_c, &Macro::sigma_c, true, o.tol_sigma},
+                                 {t.tensile_key(), t.tensile_strength(), tensile, true, o.tol_sigma}};
+  if (const FrictionTarget f = friction_target(t, o, true)) targets.push_back({f.key, f.target, f.value, f.relative, f.tol});
   for (const Target& k : targets) {
     auto miss = [&](double v) { return k.relative ? std::abs(v / k.target - 1) : std::abs(v - k.target); };
     bool any = false;
@@ -239,7 +296,14 @@ class Calibration {
     // The primary tensile target steps R_n; with both given the Brazilian one is reported beside it.
     tensile_ = std::isfinite(t_.sigma_t) ? &Macro::sigma_t : &Macro::sigma_t_brazilian;
     res_.tensile_primary = t_.tensile_key();
-    res_.not_matched = targets_not_matched(t_);
+    friction_ = friction_target(t_, o_, true);
+    friction_other_ = friction_target(t_, o_, false);
+    if (friction_) {
+      res_.friction_primary = friction_.key;
+      mu_ = law_schema(material_.law).need_role(ParamRole::friction, "the friction targets").name;
+      res_.friction_parameter = mu_;
+      friction_search_.prior_slope = friction_.prior_slope();
+    }
   }
 
   CalibrationResult run() {
@@ -302,7 +366,8 @@ class Calibration {
     return m.ok && std::abs(m.E / t_.E - 1) <= o_.tol_E && (nu_frozen_ || std::abs(m.nu - t_.nu) <= o_.tol_nu) &&
            (ratio_frozen_ || std::abs(m.sigma_c / t_.sigma_c - 1) <= o_.tol_sigma) &&
            std::abs(m.*tensile_ / t_.tensile_strength() - 1) <= o_.tol_sigma &&
-           (!has_Et_ || std::abs(m.E_tension / t_.E_tension - 1) <= o_.tol_E);
+           (!has_Et_ || std::abs(m.E_tension / t_.E_tension - 1) <= o_.tol_E) &&
+           (!friction_ || friction_frozen_ || friction_.miss(m.*friction_.value) <= friction_.tol);
   }
 
   void iterate() {
@@ -316,11 +381,13 @@ class Calibration {
       say("tensile target stepping R_n: " + res_.tensile_primary +
           (std::isfinite(t_.sigma_t) ? " (the direct one; sigma_t_brazilian is measured and reported beside it)"
                                      : " (by the Brazilian test; no direct tension test is run)"));
-    for (const CalibrationTarget* p : res_.not_matched)
-      say("target " + std::string(p->key) + " = " + fmt(t_.*p->value) + ": not matched by calibrate yet (needs " +
-          p->needs + "); recorded and reported");
+    if (friction_)
+      say("friction target stepping " + mu_ + ": " + friction_.key + " = " + fmt(friction_.target) +
+          ", from the uniaxial peak and a confined one at sigma_3 = " + fmt(o_.confinement_ratio) + " x sigma_c = " +
+          fmt(o_.confinement_ratio * t_.sigma_c) + " Pa" +
+          (friction_other_ ? std::string(" (") + friction_other_.key + " is measured and reported beside it)" : ""));
     say(std::string(" it      knc        kt/knc   rt/rn    rn          E [Pa]      nu      sigma_c     sigma_t   ") +
-        (has_bts_ ? " sigma_t,BTS" : "") + " tests");
+        (has_bts_ ? " sigma_t,BTS" : "") + (friction_ ? "    mu    " + friction_column() : "") + " tests");
     const int per_iteration = tests_per_seed_ * o_.seeds;
     bool stopped = false;
     for (int it = 0; tests_run_ + per_iteration <= o_.max_tests; ++it)
@@ -351,10 +418,11 @@ class Calibration {
     const Macro& m = step.measured;
     res_.steps.push_back(step);
     const double kt_knc = n_.kt_knc(p_), rt_rn = n_.rt_rn(p_);
-    char line[256], bts[32] = "";
+    char line[256], bts[32] = "", friction[48] = "";
     if (has_bts_) std::snprintf(bts, sizeof bts, "  %10.4g", m.sigma_t_brazilian);
-    std::snprintf(line, sizeof line, "%3d  %10.4g  %7.4f  %7.4f  %10.4g  %10.4g  %6.4f  %10.4g  %10.4g%s  %3d", it,
-                  p_.at(n_.knc), kt_knc, rt_rn, p_.at(n_.rn), m.E, m.nu, m.sigma_c, m.sigma_t, bts,
+    if (friction_) std::snprintf(friction, sizeof friction, "  %6.4f  %7.4g", p_.at(mu_), m.*friction_.value);
+    std::snprintf(line, sizeof line, "%3d  %10.4g  %7.4f  %7.4f  %10.4g  %10.4g  %6.4f  %10.4g  %10.4g%s%s  %3d", it,
+                  p_.at(n_.knc), kt_knc, rt_rn, p_.at(n_.rn), m.E, m.nu, m.sigma_c, m.sigma_t, bts, friction,
                   tests_run_);
     say(line);
     if (!m.ok) {
@@ -365,7 +433,7 @@ class Calibration {
       return false;
     }
     if (within(m)) {
-      res_.converged = !nu_frozen_ && !ratio_frozen_;
+      res_.converged = !nu_frozen_ && !ratio_frozen_ && !friction_frozen_;
       return false;
     }
     if (const std::string why = within_noise(step); !why.empty()) {
@@ -401,7 +469,9 @@ class Calibration {
                             {"nu", &Macro::nu, t_.nu, false, nu_frozen_, true, o_.tol_nu},
                             {"sigma_c", &Macro::sigma_c, t_.sigma_c, true, ratio_frozen_, true, o_.tol_sigma},
                             {t_.tensile_key(), tensile_, t_.tensile_strength(), true, false, true, o_.tol_sigma},
-                            {"E_tension", &Macro::E_tension, t_.E_tension, true, false, has_Et_, o_.tol_E}};
+                            {"E_tension", &Macro::E_tension, t_.E_tension, true, false, has_Et_, o_.tol_E},
+                            {friction_.key, friction_.value, friction_.target, friction_.relative, friction_frozen_,
+                             static_cast<bool>(friction_), friction_.tol}};
     std::string misses;
     for (const Miss& k : targets) {
       if (!k.used || k.frozen) continue;
@@ -433,7 +503,24 @@ class Calibration {
     p_[n_.knt] = has_Et_ ? p_.at(n_.knt) * (knc / step.params.at(n_.knc)) * t_.E_tension / m.E_tension : knc / knc_knt_;
     p_[n_.rn] = rn;
     p_[n_.rt] = std::exp(y_new) * rn;
+    if (friction_ && !friction_frozen_) p_[mu_] = std::exp(friction_step(m, std::log(step.params.at(mu_))));
   }
+
+  // The contact friction for the friction target; frozen at its bound when out of reach.
+  double friction_step(const Macro& m, double log_mu) {
+    const double v = m.*friction_.value;
+    const double next = friction_search_.next(log_mu, friction_.f(v), std::log(kMuMin), std::log(kMuMax));
+    if (next == log_mu && friction_.miss(v) > friction_.tol) {
+      res_.messages.push_back("target " + std::string(friction_.key) + " = " + fmt(friction_.target) +
+                              " is outside what the model reaches on this specimen: closest reachable " +
+                              friction_.key + " = " + fmt(v) + " (" + mu_ + " at its bound " + fmt(std::exp(log_mu)) +
+                              "); the other targets go on");
+      friction_frozen_ = true;
+    }
+    return next;
+  }
+
+  std::string friction_column() const { return friction_.relative ? "m_i" : "phi [deg]"; }
 
   // A target found out of reach freezes its group at the bound; the others go on.
   double nu_step(const Macro& m, double x) {
@@ -494,6 +581,7 @@ class Calibration {
                               std::abs(m.*tensile_ / t_.tensile_strength() - 1) / o_.tol_sigma);
       if (!nu_frozen_) score = std::max(score, std::abs(m.nu - t_.nu) / o_.tol_nu);
       if (!ratio_frozen_) score = std::max(score, std::abs(m.sigma_c / t_.sigma_c - 1) / o_.tol_sigma);
+      if (friction_ && !friction_frozen_) score = std::max(score, friction_.miss(m.*friction_.value) / friction_.tol);
       if (score <= best_score) {
         best_score = score;
         best = &s;
@@ -533,7 +621,10 @@ class Calibration {
       res_.targets.push_back(
           stats(&Macro::sigma_t_brazilian, "sigma_t_brazilian", t_.sigma_t_brazilian, true, o_.tol_sigma));
     if (has_Et_) res_.targets.push_back(stats(&Macro::E_tension, "E_tension", t_.E_tension, true, o_.tol_E));
+    for (const FrictionTarget& f : {friction_, friction_other_})
+      if (f) res_.targets.push_back(stats(f.value, f.key, f.target, f.relative, f.tol));
     note_secondary_tensile();
+    note_secondary_friction();
     res_.calibrated = material_;
     res_.calibrated.name = material_.name + "_calibrated_" + dimtag_;
     (o_.dim == 3 ? res_.calibrated.params_3d : res_.calibrated.params) = final_params;
@@ -545,8 +636,6 @@ class Calibration {
           << res_.steps.size() << "; packing seeds " << o_.seed << ".." << o_.seed + o_.seeds - 1 << "; achieved";
     for (const auto& r : res_.targets)
       notes << " " << r.key << " = " << fmt(r.mean) << " ± " << fmt(r.sd, 2) << (r.within ? "" : " (missed)");
-    for (const CalibrationTarget* p : res_.not_matched)
-      notes << "; " << p->key << " = " << fmt(t_.*p->value) << " not matched by calibrate yet (needs " << p->needs << ")";
     notes << "; " << res_.uncalibrated;
     res_.calibrated.notes = notes.str();
     res_.material_path = (fs::path(res_.report_dir) / (res_.calibrated.name + ".json")).string();
@@ -570,6 +659,19 @@ class Calibration {
                                 " (R_n follows sigma_t, the primary tensile target; the model's sigma_t_brazilian/"
                                 "sigma_t = " + fmt(r.mean / direct->mean, 3) + " against the targets' " +
                                 fmt(t_.sigma_t_brazilian / t_.sigma_t, 3) + ")");
+      }
+  }
+
+  // With both friction targets given, μ follows friction_angle; m_i is
+  // measured on the same runs and reported, met or missed (a miss is not
+  // converged, as for the Brazilian strength beside σt).
+  void note_secondary_friction() {
+    if (!friction_other_) return;
+    for (const TargetResult& r : res_.targets)
+      if (r.key == friction_other_.key && !r.within) {
+        res_.converged = false;
+        res_.messages.push_back("target " + r.key + " = " + fmt(r.target) + " missed: achieved " + fmt(r.mean) + " (" +
+                                mu_ + " follows " + friction_.key + ", the primary friction target)");
       }
   }
 
@@ -607,8 +709,37 @@ class Calibration {
   bool has_Et_ = false;
   Secant nu_search_{-0.08, true, {}};   // dν/d ln(K_T/K_nc): ν falls with K_T/K_nc (eq. 107)
   Secant ratio_search_{0.5, false, {}};  // d ln(σc/σt)/d ln(R_T/R_n): stronger shear bonds raise σc
-  bool nu_frozen_ = false, ratio_frozen_ = false, failed_ = false;
+  FrictionTarget friction_, friction_other_;  // the primary steps μ, the other is reported
+  std::string mu_;                            // the law's name of its friction coefficient
+  Secant friction_search_{16.2, true, {}};    // d(friction target)/d ln μ: more friction, a steeper envelope
+  bool nu_frozen_ = false, ratio_frozen_ = false, friction_frozen_ = false, failed_ = false;
 };
+
+}  // namespace
+
+namespace {
+
+// The confined test's options, when a friction target needs it: a
+// confinement calibrate sets itself, a law with a friction coefficient.
+void check_friction_options(const MaterialFile& material, const CalibrationOptions& o) {
+  if (!(o.tol_phi > 0 && o.tol_phi < 90)) input_error("--tol-phi = ", o.tol_phi, ", expected in (0, 90) degrees");
+  if (!(o.tol_mi > 0 && o.tol_mi < 1)) input_error("--tol-mi = ", o.tol_mi, ", expected in (0, 1)");
+  if (!friction_target(material.macro, o, true)) return;
+  if (!(o.confinement_ratio > 0 && o.confinement_ratio <= 1))
+    input_error("--confinement-ratio = ", o.confinement_ratio, ", expected in (0, 1] (sigma_3 over the target sigma_c)");
+  for (const char* key : {"confinement", "confinement_ratio"})
+    if (o.set.count(key))
+      input_error("--set ", key, ": calibrate sets the confined test's sigma_3 itself (--confinement-ratio, default 0.1)");
+  std::string mu;
+  try {
+    mu = law_schema(material.law).need_role(ParamRole::friction, "the friction targets").name;
+  } catch (const InputError& e) {
+    input_error("material '", material.name, "': ", e.what());
+  }
+  const LawParams& p = o.dim == 3 ? material.params_3d : material.params;
+  if (!p.count(mu) || !(p.at(mu) > 0))
+    input_error("material '", material.name, "': first guess lacks a positive '", mu, "' (the friction targets step it)");
+}
 
 }  // namespace
 
@@ -650,6 +781,8 @@ CalibrationOptions check_calibration(const MaterialFile& material, const Calibra
     o.compression_protocol = data_dir() + "/tests_lab/uniaxial_compression_" + dimtag + ".lua";
   if (o.tension_protocol.empty()) o.tension_protocol = data_dir() + "/tests_lab/uniaxial_tension_" + dimtag + ".lua";
   if (o.brazilian_protocol.empty()) o.brazilian_protocol = data_dir() + "/tests_lab/brazilian_" + dimtag + ".lua";
+  if (o.confined_protocol.empty()) o.confined_protocol = data_dir() + "/tests_lab/triaxial_" + dimtag + ".lua";
+  check_friction_options(material, o);
   for (const auto& p : calibration_protocols(o, t))
     if (!fs::exists(p)) input_error("calibration protocol '", p, "' does not exist");
   if (o.dim == 3 && material.params_3d.empty())
@@ -665,7 +798,8 @@ std::vector<std::string> calibration_protocols(const CalibrationOptions& o, cons
   for (VirtualTest t : calibration_tests(targets))
     out.push_back(t == VirtualTest::compression ? o.compression_protocol
                   : t == VirtualTest::tension   ? o.tension_protocol
-                                                : o.brazilian_protocol);
+                  : t == VirtualTest::brazilian ? o.brazilian_protocol
+                                                : o.confined_protocol);
   return out;
 }
 

@@ -16,6 +16,10 @@
 //     both are given, the other reported beside it),
 //   - takes one secant step on log(K_T/K_nc) for ν (ν falls as K_T/K_nc grows,
 //     eq. 105–107), and one on log(R_T/R_n) for log(σc/σt),
+//   - when the material gives friction_angle or hoek_brown_mi, one secant
+//     step on log μ for it, measured by a confined compression test beside
+//     the uniaxial one (the contact friction sets the envelope's slope and
+//     leaves E, ν and the strengths nearly alone: bench/RESULTS.md),
 // each step clamped to a factor of 2, until no target can improve (the
 // stop rules of stop_reason() in study/calibrate.cpp: every target in reach
 // met, the next step repeating a measured iterate, every miss inside the
@@ -41,12 +45,18 @@ struct CalibrationOptions {
   std::string compression_protocol;         // default tests_lab/uniaxial_compression_<dim>d.lua
   std::string tension_protocol;             // default tests_lab/uniaxial_tension_<dim>d.lua
   std::string brazilian_protocol;           // default tests_lab/brazilian_<dim>d.lua (when sigma_t_brazilian is a target)
+  std::string confined_protocol;            // default tests_lab/triaxial_<dim>d.lua (when friction_angle or hoek_brown_mi is)
+  // The confined test's σ3 over the target σc (its confinement_ratio): one
+  // point of the envelope beside the uniaxial peak, inside the range where
+  // rock's envelope is close to straight (ISRM triaxial tests start there).
+  double confinement_ratio = 0.1;
   std::map<std::string, std::string> set;   // --set for every virtual test (specimen size, …)
   int max_tests = 36;                       // virtual tests in the iteration (one run each)
   int seeds = 3;                            // packings each iteration is measured on (their mean is matched)
   uint64_t seed = 1;                        // first packing seed
   int jobs = 2;                             // runs at once
   double tol_E = 0.03, tol_nu = 0.02, tol_sigma = 0.05;  // relative, absolute, relative
+  double tol_phi = 2.0, tol_mi = 0.1;       // absolute [deg], relative
   bool quiet = false;
   // First guess: "auto" the shipped materials/relations_<dim>d.csv when one
   // ships, a results.csv path, or "" for the material file's own parameters.
@@ -64,6 +74,12 @@ struct Macro {
   std::string compression_run, tension_run;
   double sigma_t_brazilian = 0;  // σt,BTS of the Brazilian run (its meta.sigma_t_bts)
   std::string brazilian_run;
+  // The confined run's peak σ1 at its σ3 (meta.confinement), both positive,
+  // and the envelope through it and the uniaxial peak (reports/envelope.hpp).
+  double sigma_1_confined = 0, sigma_3_confined = 0;
+  double friction_angle = 0;  // [deg]
+  double hoek_brown_mi = 0;
+  std::string confined_run;
 };
 
 struct CalibrationStep {
@@ -74,9 +90,9 @@ struct CalibrationStep {
 };
 
 struct TargetResult {
-  std::string key;        // E, nu, sigma_c, sigma_t, sigma_t_brazilian, E_tension
+  std::string key;        // E, nu, sigma_c, sigma_t, sigma_t_brazilian, E_tension, friction_angle, hoek_brown_mi
   double target = 0, mean = 0, sd = 0;
-  double error = 0;       // relative (E, σ) or absolute (ν) error of the mean
+  double error = 0;       // relative (E, σ, m_i) or absolute (ν, φ) error of the mean
   double tolerance = 0;
   bool within = false;
 };
@@ -87,7 +103,8 @@ struct CalibrationResult {
   std::vector<Macro> final_runs;         // the chosen iteration's runs, one per seed
   std::vector<TargetResult> targets;
   std::string tensile_primary;           // the tensile target R_n was stepped by (sigma_t or sigma_t_brazilian)
-  std::vector<const CalibrationTarget*> not_matched;  // targets given that calibrate does not match yet
+  std::string friction_primary;          // the target μ was stepped by (friction_angle or hoek_brown_mi), "" for none
+  std::string friction_parameter;        // the law's name of μ, when friction_primary is given
   int virtual_tests = 0;
   double seconds = 0;
   bool converged = false;                // the iteration met every tolerance

@@ -13,6 +13,7 @@
 #include "engine/laws/registry.hpp"
 #include "engine/core/version.hpp"
 #include "engine/io/run_file.hpp"
+#include "reports/envelope.hpp"
 #include "reports/gnuplot.hpp"
 #include "study/calibrate.hpp"
 #include "study/format.hpp"
@@ -40,7 +41,9 @@ const TargetLook kLooks[] = {{"E", "E", "#1b7837", 3, &Macro::E},
                              {"sigma_c", "σ_c", "#b2182b", 2, &Macro::sigma_c},
                              {"sigma_t", "σ_t", "#2166ac", 4, &Macro::sigma_t},
                              {"sigma_t_brazilian", "σ_t,BTS", "#35978f", 7, &Macro::sigma_t_brazilian},
-                             {"E_tension", "E in tension", "#8c510a", 6, &Macro::E_tension}};
+                             {"E_tension", "E in tension", "#8c510a", 6, &Macro::E_tension},
+                             {"friction_angle", "φ", "#e08214", 8, &Macro::friction_angle},
+                             {"hoek_brown_mi", "m_i", "#542788", 9, &Macro::hoek_brown_mi}};
 
 const TargetLook& look_of(const std::string& key) {
   for (const TargetLook& l : kLooks)
@@ -54,7 +57,7 @@ std::string line_style(const TargetLook& l) {
 std::string band_style(const TargetLook& l) {
   return std::string("filledcurves closed fs transparent solid 0.18 noborder lc rgb '") + l.colour + "'";
 }
-bool relative(const TargetResult& r) { return r.key != "nu"; }
+bool relative(const TargetResult& r) { return r.key != "nu" && r.key != "friction_angle"; }
 
 // A closed polygon, drawn filled: the band of a tolerance.
 PlotSeries polygon(const std::string& title, std::vector<double> x, std::vector<double> y, const std::string& style) {
@@ -85,6 +88,10 @@ const TestPlot kTensionPlot{"tension", &Macro::tension_run, "strain_axial", "str
 const TestPlot kBrazilianPlot{"brazilian", &Macro::brazilian_run, "displacement", "stress_bts", 1e6,
                               "platen displacement δ [µm]", "σ_{BTS} = 2F/(πDt) [MPa]", "sigma_t_brazilian", ""};
 
+// The confined test's σ1 against the axial strain; its target is the envelope's (envelope_figure).
+const TestPlot kConfinedPlot{"confined", &Macro::confined_run, "strain_axial", "stress_axial", 100.0,
+                             "axial strain |ε_{ax}| [%]", "axial stress σ_1 [MPa]", "", ""};
+
 // |y| [MPa] against |x| × x_scale of a run, or empty if unreadable.
 PlotSeries curve(const std::string& run, const TestPlot& p, const std::string& title, const std::string& style) {
   PlotSeries s{title, {}, {}, style};
@@ -112,6 +119,14 @@ const TargetResult* find_target(const CalibrationResult& res, const std::string&
   return nullptr;
 }
 
+// The confined test's peak and the two-point envelope's parameters.
+void add_confined(nlohmann::ordered_json& j, const Macro& m) {
+  j["sigma_1_confined"] = m.sigma_1_confined;
+  j["sigma_3_confined"] = m.sigma_3_confined;
+  j["friction_angle"] = m.friction_angle;
+  j["hoek_brown_mi"] = m.hoek_brown_mi;
+}
+
 double finite_max(const std::vector<double>& v, double start) {
   for (double x : v)
     if (std::isfinite(x)) start = std::max(start, x);
@@ -126,10 +141,12 @@ double finite_max(const std::vector<double>& v, double start) {
 Figure test_figure(const CalibrationResult& res, const CalibrationOptions& o, const TestPlot& plot) {
   Figure f;
   const std::string test = plot.test;
-  const bool brazilian = &plot == &kBrazilianPlot;
+  const bool brazilian = &plot == &kBrazilianPlot, confined = &plot == &kConfinedPlot;
   f.name = brazilian ? "stress_displacement_brazilian" : "stress_strain_" + test;
-  f.title = "chosen iteration " + std::to_string(res.chosen_iteration) + (brazilian ? ": Brazilian test" : ": uniaxial " + test) +
-            " against the targets";
+  f.title = "chosen iteration " + std::to_string(res.chosen_iteration) +
+            (brazilian  ? ": Brazilian test against the targets"
+             : confined ? ": confined compression at σ_3 = " + g4(o.confinement_ratio) + " × the target σ_c"
+                        : ": uniaxial " + test + " against the targets");
   f.xlabel = plot.xlabel;
   f.ylabel = plot.ylabel;
   double x_max = 0, y_max = 0;
@@ -141,7 +158,7 @@ Figure test_figure(const CalibrationResult& res, const CalibrationOptions& o, co
     y_max = finite_max(c.y, y_max);
     f.series.push_back(std::move(c));
   }
-  const TargetResult* strength = find_target(res, plot.strength);
+  const TargetResult* strength = *plot.strength ? find_target(res, plot.strength) : nullptr;
   const TargetResult* modulus = *plot.modulus ? find_target(res, plot.modulus) : nullptr;
   if (strength) y_max = std::max(y_max, strength->target * (1 + strength->tolerance) / 1e6);
   if (modulus && x_max == 0 && strength) x_max = 1.5 * strength->target / modulus->target * 100.0;
@@ -197,7 +214,7 @@ Figure convergence_figure(const CalibrationResult& res) {
   f.name = "convergence";
   f.title = "error of each target per iteration, in units of its tolerance (open symbols: one packing seed each)";
   f.xlabel = "iteration";
-  f.ylabel = "error / tolerance (E, σ relative; ν absolute)";
+  f.ylabel = "error / tolerance (E, σ, m_i relative; ν, φ absolute)";
   f.key = "outside right top";
   f.width = 1000;
   int last = 0;
@@ -243,6 +260,44 @@ Figure convergence_figure(const CalibrationResult& res) {
   return f;
 }
 
+// The chosen iteration's two-point envelope on every seed, (0, σc) and
+// (σ3, σ1 at the confined peak), against the target's: the Mohr–Coulomb
+// line through the target σc at the target φ, or the Hoek–Brown curve of
+// the target m_i with σci the target σc.
+Figure envelope_figure(const CalibrationResult& res, const MaterialFile& material) {
+  Figure f;
+  f.name = "envelope";
+  f.title = "chosen iteration " + std::to_string(res.chosen_iteration) + ": the peaks against the target envelope (" +
+            (res.friction_primary == "friction_angle" ? "Mohr–Coulomb φ" : "Hoek–Brown m_i") + ")";
+  f.xlabel = "confining stress σ_3 [MPa]";
+  f.ylabel = "σ_1 at the peak [MPa]";
+  f.key = "top left";
+  double s3_max = 0;
+  for (size_t k = 0; k < res.final_runs.size(); ++k) {
+    const Macro& m = res.final_runs[k];
+    s3_max = std::max(s3_max, m.sigma_3_confined / 1e6);
+    f.series.push_back({"seed " + std::to_string(k + 1) + " (φ = " + format_g(m.friction_angle, 3) + "°, m_i = " +
+                            format_g(m.hoek_brown_mi, 3) + ")",
+                        {0.0, m.sigma_3_confined / 1e6}, {m.sigma_c / 1e6, m.sigma_1_confined / 1e6},
+                        "linespoints lw 1.5 pt 7 ps 1.3 lc rgb '#333333' dt " + std::to_string(1 + k % 5)});
+  }
+  const MacroTargets& t = material.macro;
+  const bool by_phi = res.friction_primary == "friction_angle";
+  PlotSeries target{by_phi ? "target: Mohr–Coulomb, φ = " + g4(t.friction_angle) + "°"
+                           : "target: Hoek–Brown, m_i = " + g4(t.hoek_brown_mi) + ", σ_ci = σ_c",
+                    {}, {}, line_style(look_of(res.friction_primary))};
+  const int n = 40;
+  for (int i = 0; i <= n; ++i) {
+    const double s3 = 1.25 * s3_max * i / n * 1e6;
+    const double s1 = by_phi ? t.sigma_c + mohr_coulomb_q(t.friction_angle * M_PI / 180.0) * s3
+                             : s3 + t.sigma_c * std::sqrt(t.hoek_brown_mi * s3 / t.sigma_c + 1.0);
+    target.x.push_back(s3 / 1e6);
+    target.y.push_back(s1 / 1e6);
+  }
+  f.series.push_back(std::move(target));
+  return f;
+}
+
 }  // namespace
 
 void write_calibration_report(const CalibrationResult& res, const MaterialFile& material, const CalibrationOptions& o) {
@@ -260,6 +315,10 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
     const Macro* any = res.final_runs.empty() ? nullptr : &res.final_runs.front();
     if (!any || !any->tension_run.empty()) all.push_back(test_figure(res, o, kTensionPlot));
     if (any && !any->brazilian_run.empty()) all.push_back(test_figure(res, o, kBrazilianPlot));
+    if (any && !any->confined_run.empty()) {
+      all.push_back(test_figure(res, o, kConfinedPlot));
+      all.push_back(envelope_figure(res, material));
+    }
     all.push_back(convergence_figure(res));
     for (const Figure& f : all) {
       draw(f, dir.string(), gnuplot);
@@ -303,6 +362,11 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
   j["seed_spread_over_tolerance"] = std::move(spread);
   j["absolute_error_nu"] = res.targets.size() > 1 ? res.targets[1].error : NAN;
   j["tolerances"] = {{"E", o.tol_E}, {"nu_absolute", o.tol_nu}, {"sigma", o.tol_sigma}};
+  const bool friction = !res.friction_primary.empty();
+  if (friction) {
+    j["tolerances"]["friction_angle_absolute_deg"] = o.tol_phi;
+    j["tolerances"]["hoek_brown_mi"] = o.tol_mi;
+  }
   const LawParams& p = o.dim == 3 ? res.calibrated.params_3d : res.calibrated.params;
   j["micro_parameters"] = p;
   j["micro_groups"] = micro_groups_of(law_schema(material.law), p, material.reference_radius);
@@ -314,20 +378,20 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
     for (const Macro& m : s.seeds) {
       seeds.push_back({{"ok", m.ok}, {"E", m.E}, {"nu", m.nu}, {"sigma_c", m.sigma_c}, {"sigma_t", m.sigma_t}});
       if (bts) seeds.back()["sigma_t_brazilian"] = m.sigma_t_brazilian;
+      if (friction) add_confined(seeds.back(), m);
     }
     its.push_back({{"iteration", s.iteration}, {"params", s.params}, {"ok", s.measured.ok}, {"E", s.measured.E},
                    {"nu", s.measured.nu}, {"sigma_c", s.measured.sigma_c}, {"sigma_t", s.measured.sigma_t}});
     if (bts) its.back()["sigma_t_brazilian"] = s.measured.sigma_t_brazilian;
+    if (friction) add_confined(its.back(), s.measured);
     its.back()["seeds"] = std::move(seeds);
   }
   j["iterations"] = std::move(its);
   // Only for materials that give the new targets, so older summaries keep their keys.
   if (bts) j["tensile_primary"] = res.tensile_primary;
-  if (!res.not_matched.empty()) {
-    nlohmann::ordered_json pending = nlohmann::ordered_json::object();
-    for (const CalibrationTarget* t : res.not_matched)
-      pending[t->key] = {{"target", material.macro.*t->value}, {"needs", t->needs}};
-    j["targets_not_matched"] = std::move(pending);
+  if (friction) {
+    j["friction_primary"] = res.friction_primary;
+    j["confinement_ratio"] = o.confinement_ratio;
   }
   j["messages"] = res.messages;
   j["warnings"] = res.warnings;
@@ -366,11 +430,11 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
                                               "on the same packings and reported beside it"
                                             : "the Brazilian test, σt,BTS = 2F_max/(πDt); no direct tension test is run")
        << ").\n";
-  if (!res.not_matched.empty()) {
-    md << "\n### Targets not matched by calibrate yet\n\n| target | value | needs |\n|---|---|---|\n";
-    for (const CalibrationTarget* t : res.not_matched)
-      md << "| " << t->key << " | " << g4(material.macro.*t->value) << " | " << t->needs << " |\n";
-  }
+  if (friction)
+    md << "\nFriction: μ is stepped by `" << res.friction_primary << "`, the envelope through the uniaxial peak and "
+          "one confined peak at σ3 = " << g4(o.confinement_ratio) << " × the target σc (Mohr–Coulomb φ from the slope "
+          "q = (σ1 − σc)/σ3, Hoek–Brown m_i = ((σ1 − σ3)²/σc² − 1) σc/σ3; reports/envelope.hpp). A two-point envelope: "
+          "the envelope study (docs/reports.md) fits more confinements.\n";
   if (const TargetResult* nu = find_target(res, "nu"); nu && res.final_runs.size() > 1) {
     const double se = nu->sd / std::sqrt(static_cast<double>(res.final_runs.size()));
     md << "\nν over the seeds: sd " << g4(nu->sd) << " against the tolerance " << g4(nu->tolerance) << " ("
@@ -386,7 +450,8 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
   md << "\n## Calibrated micro parameters (at reference radius " << g4(material.reference_radius) << " m)\n\n| parameter | value |\n|---|---|\n";
   for (const auto& [k, v] : p) md << "| " << k << " | " << g4(v) << " |\n";
   md << "\n## Iterations\n\n| it | knc | K_T/K_nc | R_T/R_n | rn | E | ν | σc | σt |" << (bts ? " σt,BTS |" : "")
-     << "\n|---|---|---|---|---|---|---|---|---|" << (bts ? "---|" : "") << "\n";
+     << (friction ? " μ | σ1 at σ3 | φ [deg] | m_i |" : "") << "\n|---|---|---|---|---|---|---|---|---|" << (bts ? "---|" : "")
+     << (friction ? "---|---|---|---|" : "") << "\n";
   const CalibrationNames n = calibration_names(material.law);
   for (const auto& s : res.steps) {
     md << "| " << (s.iteration == res.chosen_iteration ? "**" + std::to_string(s.iteration) + " (chosen)**" : std::to_string(s.iteration))
@@ -394,9 +459,14 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
        << g4(n.rt_rn(s.params)) << " | " << g4(s.params.at(n.rn)) << " | ";
     if (s.measured.ok)
       md << g4(s.measured.E) << " | " << g4(s.measured.nu) << " | " << g4(s.measured.sigma_c) << " | " << g4(s.measured.sigma_t)
-         << (bts ? " | " + g4(s.measured.sigma_t_brazilian) : "") << " |\n";
+         << (bts ? " | " + g4(s.measured.sigma_t_brazilian) : "")
+         << (friction ? " | " + g4(s.params.at(res.friction_parameter)) + " | " + g4(s.measured.sigma_1_confined) + " at " +
+                            g4(s.measured.sigma_3_confined) + " | " + g4(s.measured.friction_angle) + " | " +
+                            g4(s.measured.hoek_brown_mi)
+                      : "")
+         << " |\n";
     else
-      md << "failed: " << s.measured.error << " | | | |" << (bts ? " |" : "") << "\n";
+      md << "failed: " << s.measured.error << " | | | |" << (bts ? " |" : "") << (friction ? " | | | |" : "") << "\n";
   }
   md << "\n## Figures\n\n";
   if (figures.empty()) md << "(gnuplot was not found: no figures; install gnuplot-nox)\n";

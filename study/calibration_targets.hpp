@@ -2,11 +2,9 @@
 // The macro targets a material file can give and, for each, the virtual
 // tests that measure it and what calibration steps to match it: the one
 // table that says which protocols `demlab calibrate` runs for a material
-// (a test runs when a target the file gives needs it) and which targets it
-// cannot match yet. A target whose `steps` is empty is validated, recorded
-// and reported as "not matched by calibrate yet" with what it needs; wiring
-// one in means filling its tests and steps here and giving the search a
-// step for it (study/calibrate.cpp).
+// (a test runs when a target the file gives needs it). A new target is a
+// row here, its measurement in Macro and a step for it in the search
+// (study/calibrate.cpp).
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -17,14 +15,18 @@
 namespace demlab {
 
 // The protocols calibration can run, in the order their jobs are started
-// (compression first, as before the Brazilian test was one).
-enum class VirtualTest { compression, tension, brazilian };
+// (compression first, as before the Brazilian test was one). `confined` is
+// the compression test at one confining stress (tests_lab/triaxial_<dim>d.lua
+// at CalibrationOptions::confinement_ratio × the target σc): with the
+// uniaxial peak, the two points of the friction targets' envelope.
+enum class VirtualTest { compression, tension, brazilian, confined };
 
 inline const char* test_name(VirtualTest t) {
   switch (t) {
     case VirtualTest::compression: return "compression";
     case VirtualTest::tension: return "tension";
     case VirtualTest::brazilian: return "brazilian";
+    case VirtualTest::confined: return "confined";
   }
   return "?";
 }
@@ -32,24 +34,23 @@ inline const char* test_name(VirtualTest t) {
 struct CalibrationTarget {
   const char* key;             // the material file's macro key
   double MacroTargets::*value;  // NaN when the file does not give it
-  std::vector<VirtualTest> tests;  // the tests that measure it; empty: none calibrate runs yet
-  const char* steps;           // what calibration moves to match it; "" : not matched yet
-  const char* needs;           // for a target not matched yet: the study it waits for
+  std::vector<VirtualTest> tests;  // the tests that measure it
+  const char* steps;           // what calibration moves to match it
 };
 
 inline const std::vector<CalibrationTarget>& calibration_targets() {
   static const std::vector<CalibrationTarget> rows = {
-      {"E", &MacroTargets::E, {VirtualTest::compression}, "K_nc (similarity step)", ""},
-      {"nu", &MacroTargets::nu, {VirtualTest::compression}, "K_T/K_nc (secant step)", ""},
-      {"sigma_c", &MacroTargets::sigma_c, {VirtualTest::compression}, "R_T/R_n (secant step on sigma_c/sigma_t)", ""},
-      {"sigma_t", &MacroTargets::sigma_t, {VirtualTest::tension}, "R_n (similarity step) when primary", ""},
+      {"E", &MacroTargets::E, {VirtualTest::compression}, "K_nc (similarity step)"},
+      {"nu", &MacroTargets::nu, {VirtualTest::compression}, "K_T/K_nc (secant step)"},
+      {"sigma_c", &MacroTargets::sigma_c, {VirtualTest::compression}, "R_T/R_n (secant step on sigma_c/sigma_t)"},
+      {"sigma_t", &MacroTargets::sigma_t, {VirtualTest::tension}, "R_n (similarity step) when primary"},
       {"sigma_t_brazilian", &MacroTargets::sigma_t_brazilian, {VirtualTest::brazilian},
-       "R_n (similarity step) when primary", ""},
-      {"E_tension", &MacroTargets::E_tension, {VirtualTest::tension}, "K_nt (similarity step)", ""},
-      {"friction_angle", &MacroTargets::friction_angle, {}, "",
-       "the envelope study (confined compression at several sigma_3, Mohr-Coulomb fit)"},
-      {"hoek_brown_mi", &MacroTargets::hoek_brown_mi, {}, "",
-       "the envelope study (confined compression at several sigma_3, Hoek-Brown fit)"},
+       "R_n (similarity step) when primary"},
+      {"E_tension", &MacroTargets::E_tension, {VirtualTest::tension}, "K_nt (similarity step)"},
+      {"friction_angle", &MacroTargets::friction_angle, {VirtualTest::compression, VirtualTest::confined},
+       "mu (secant step) when primary"},
+      {"hoek_brown_mi", &MacroTargets::hoek_brown_mi, {VirtualTest::compression, VirtualTest::confined},
+       "mu (secant step) when primary"},
   };
   return rows;
 }
@@ -59,20 +60,12 @@ inline bool given(const MacroTargets& t, const CalibrationTarget& row) { return 
 // The virtual tests of one packing seed for these targets, in job order.
 inline std::vector<VirtualTest> calibration_tests(const MacroTargets& t) {
   std::vector<VirtualTest> out;
-  for (VirtualTest test : {VirtualTest::compression, VirtualTest::tension, VirtualTest::brazilian})
+  for (VirtualTest test : {VirtualTest::compression, VirtualTest::tension, VirtualTest::brazilian, VirtualTest::confined})
     for (const CalibrationTarget& row : calibration_targets())
-      if (given(t, row) && *row.steps && std::find(row.tests.begin(), row.tests.end(), test) != row.tests.end()) {
+      if (given(t, row) && std::find(row.tests.begin(), row.tests.end(), test) != row.tests.end()) {
         out.push_back(test);
         break;
       }
-  return out;
-}
-
-// The targets the file gives that calibration does not match yet.
-inline std::vector<const CalibrationTarget*> targets_not_matched(const MacroTargets& t) {
-  std::vector<const CalibrationTarget*> out;
-  for (const CalibrationTarget& row : calibration_targets())
-    if (given(t, row) && !*row.steps) out.push_back(&row);
   return out;
 }
 

@@ -115,5 +115,21 @@ TEST(HoekBrown, CurveEndsAtItsTensileLimit) {
   EXPECT_TRUE(std::isnan(h.sigma1(-11e6)));
 }
 
+// Two points, the uniaxial peak and one confined one, fix each criterion's
+// remaining parameter: peaks built from φ = 35° and from m_i = 10 (σci =
+// σc = 100 MPa, σ3 = 10 MPa) give them back; points no criterion passes
+// through give NaN.
+TEST(Envelope, TwoPointParametersInvertTheCriteria) {
+  const double sc = 100e6, s3 = 10e6, phi = 35.0 * M_PI / 180.0;
+  const double s1_mc = sc + mohr_coulomb_q(phi) * s3;
+  EXPECT_NEAR(mohr_coulomb_phi_two_point(sc, s3, s1_mc), phi, 1e-12);
+  const double s1_hb = s3 + sc * std::sqrt(10.0 * s3 / sc + 1.0);  // 10 + 100√2 MPa
+  EXPECT_NEAR(s1_hb, 151.4213562373095e6, 1e-3);
+  EXPECT_NEAR(hoek_brown_mi_two_point(sc, s3, s1_hb), 10.0, 1e-9);
+  EXPECT_TRUE(std::isnan(mohr_coulomb_phi_two_point(sc, 0.0, s1_mc)));
+  EXPECT_TRUE(std::isnan(mohr_coulomb_phi_two_point(sc, s3, 0.9 * sc)));  // σ1 below σc: q < 0
+  EXPECT_TRUE(std::isnan(hoek_brown_mi_two_point(sc, s3, s3 + 0.9 * sc)));
+}
+
 }  // namespace
 }  // namespace demlab

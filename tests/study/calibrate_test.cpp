@@ -207,5 +207,47 @@ TEST(Calibrate, ABrazilianTargetIsMatchedByTheBrazilianTest) {
   EXPECT_NEAR(rn1 / expected, 1.0, 1e-9);
 }
 
+// A material that gives a friction angle: each iteration adds the confined
+// compression test (tests_lab/triaxial_2d.lua) at sigma_3 = 0.1 x the target
+// sigma_c. The friction angle reported per iteration is worked out here from
+// the two run files alone: the peaks of stress_axial, the confinement the
+// run recorded, sin phi = (q - 1)/(q + 1) with q = (sigma_1 - sigma_c)/sigma_3.
+// Bounded: one seed, 200 particles, two iterations.
+TEST(Calibrate, AFrictionAngleTargetAddsTheConfinedTest) {
+  const fs::path dir = scratch("friction");
+  MaterialFile m = synthetic_truth();
+  m.macro = {4e10, 0.2, 3e7, 7e6, NAN};
+  m.macro.friction_angle = 45.0;
+  CalibrationOptions o = small_options(dir);
+  o.max_tests = 6;
+  o.extension = ExtensionMode::off;
+  const CalibrationResult res = calibrate(m, o);
+  ASSERT_EQ(res.steps.size(), 2u);  // 3 tests a seed, so the budget of 6 holds two iterations
+  EXPECT_EQ(res.friction_primary, "friction_angle");
+  const auto peak = [](const RunRecord& r) {
+    const auto& s = r.column("stress_axial");
+    return -*std::min_element(s.begin(), s.end());  // compression negative in the run file
+  };
+  for (const CalibrationStep& step : res.steps) {
+    ASSERT_TRUE(step.measured.ok) << step.measured.error;
+    const Macro& seed = step.seeds.at(0);
+    const RunRecord conf = read_run_file(seed.confined_run);
+    ASSERT_TRUE(conf.complete());
+    const double s3 = conf.number_attr("meta.confinement");
+    EXPECT_NEAR(s3, 0.1 * 3e7, 1e-6);
+    const double sc = peak(read_run_file(seed.compression_run)), s1 = peak(conf);
+    EXPECT_GT(s1, sc) << "iteration " << step.iteration << ": the confined peak above the uniaxial one";
+    const double q = (s1 - sc) / s3;
+    EXPECT_NEAR(seed.friction_angle, std::asin((q - 1) / (q + 1)) * 180.0 / M_PI, 1e-9) << "iteration " << step.iteration;
+  }
+  // The friction step between the iterations: more friction when phi was short of 45 degrees, less when beyond.
+  const double phi0 = res.steps[0].measured.friction_angle;
+  const double mu0 = res.steps[0].params.at("mu"), mu1 = res.steps[1].params.at("mu");
+  if (std::abs(phi0 - 45.0) > o.tol_phi) EXPECT_EQ(mu1 > mu0, phi0 < 45.0) << "phi " << phi0 << ", mu " << mu0 << " -> " << mu1;
+  std::vector<std::string> keys;
+  for (const TargetResult& r : res.targets) keys.push_back(r.key);
+  EXPECT_EQ(keys, (std::vector<std::string>{"E", "nu", "sigma_c", "sigma_t", "friction_angle"}));
+}
+
 }  // namespace
 }  // namespace demlab

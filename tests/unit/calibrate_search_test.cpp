@@ -35,6 +35,11 @@ using ::testing::HasSubstr;
 // seeds is the model's own value.
 // The model's Brazilian strength over its direct one.
 constexpr double kBtsOverDirect = 1.2;
+// The model's envelope: tan φ = 0.55 + 0.45 μ (φ = 45° at μ = 1, 70.3° at
+// calibrate's bound μ = 5) and m_i = 12 μ^0.6, both rising with the contact
+// friction as the measured granite's do.
+double model_phi_deg(double mu) { return std::atan(0.55 + 0.45 * mu) * 180.0 / M_PI; }
+double model_mi(double mu) { return 12.0 * std::pow(mu, 0.6); }
 
 struct Model {
   double nu_offset = 0.0;
@@ -57,6 +62,8 @@ struct Model {
       m.sigma_t = sigma_t(p);
       m.E_tension = m.E;
       m.sigma_t_brazilian = kBtsOverDirect * m.sigma_t;
+      m.friction_angle = model_phi_deg(p.at("mu"));
+      m.hoek_brown_mi = model_mi(p.at("mu"));
       m.ok = true;
       out.push_back(m);
     }
@@ -228,7 +235,6 @@ TEST(CalibrateSearch, TheBrazilianStrengthAloneStepsRn) {
   MaterialFile m = material_with_targets(start);
   m.macro.sigma_t = NAN;
   m.macro.sigma_t_brazilian = kBtsOverDirect * 9e6;
-  m.macro.friction_angle = 50.0;
   const CalibrationOptions o = options("bts_only", 1);
   Model model;
   const CalibrationResult res = calibrate(m, o, std::ref(model));
@@ -247,11 +253,112 @@ TEST(CalibrateSearch, TheBrazilianStrengthAloneStepsRn) {
   EXPECT_TRUE(bts->within);
   const MaterialFile back = read_material_file(res.material_path);
   EXPECT_NEAR(kBtsOverDirect * Model::sigma_t(back.params) / (kBtsOverDirect * 9e6), 1.0, o.tol_sigma);
-  // friction_angle is carried as a target calibrate does not match yet.
-  ASSERT_EQ(res.not_matched.size(), 1u);
-  EXPECT_STREQ(res.not_matched[0]->key, "friction_angle");
-  EXPECT_THAT(back.notes, HasSubstr("friction_angle = 50 not matched by calibrate yet"));
-  EXPECT_EQ(back.macro.friction_angle, 50.0);
+}
+
+// A friction angle steps μ by the confined test: 3 tests a seed
+// (compression, tension, confined). From μ = 0.5 (φ = 37.8° in the model)
+// to the target 45°, whose μ is 1 in closed form; the file written holds a
+// μ whose model φ is within the tolerance, and the other targets still met.
+TEST(CalibrateSearch, AFrictionAngleStepsTheContactFriction) {
+  MaterialFile m = material_with_targets(kTruth);  // μ = 0.5
+  m.macro.friction_angle = 45.0;
+  const CalibrationOptions o = options("phi", 1);
+  Model model;
+  const CalibrationResult res = calibrate(m, o, std::ref(model));
+  EXPECT_TRUE(res.converged);
+  EXPECT_EQ(res.friction_primary, "friction_angle");
+  EXPECT_EQ(res.virtual_tests, 3 * static_cast<int>(res.steps.size()));
+  ASSERT_GE(res.steps.size(), 2u);
+  EXPECT_NEAR(res.steps[0].measured.friction_angle, model_phi_deg(0.5), 1e-12);
+  const MaterialFile back = read_material_file(res.material_path);
+  EXPECT_NEAR(model_phi_deg(back.params.at("mu")), 45.0, o.tol_phi);
+  EXPECT_NEAR(back.params.at("mu"), 1.0, 0.2);  // dφ/dμ = 12.9°/unit at μ = 1: 2° is about ±0.16 in μ
+  std::vector<std::string> keys;
+  for (const TargetResult& r : res.targets) {
+    keys.push_back(r.key);
+    EXPECT_TRUE(r.within) << r.key;
+  }
+  EXPECT_EQ(keys, (std::vector<std::string>{"E", "nu", "sigma_c", "sigma_t", "friction_angle"}));
+}
+
+// m_i alone is matched the same way (relative tolerance); with both given μ
+// follows φ and m_i is reported: φ 45° needs μ = 1, where the model's m_i
+// is 12, so a target m_i = 18 is missed by 12/18 − 1 = −33 %, named, and the
+// calibration not converged.
+TEST(CalibrateSearch, HoekBrownMiAloneStepsMuAndBesideAFrictionAngleIsReported) {
+  MaterialFile m = material_with_targets(kTruth);
+  m.macro.hoek_brown_mi = model_mi(2.0);  // 18.2 at μ = 2
+  CalibrationOptions o = options("mi", 1);
+  Model model;
+  const CalibrationResult res = calibrate(m, o, std::ref(model));
+  EXPECT_TRUE(res.converged);
+  EXPECT_EQ(res.friction_primary, "hoek_brown_mi");
+  const MaterialFile back = read_material_file(res.material_path);
+  EXPECT_NEAR(model_mi(back.params.at("mu")) / model_mi(2.0), 1.0, o.tol_mi);
+
+  m.macro.friction_angle = 45.0;
+  m.macro.hoek_brown_mi = 18.0;
+  o.out_dir += "_both";
+  const CalibrationResult both = calibrate(m, o, std::ref(model));
+  EXPECT_EQ(both.friction_primary, "friction_angle");
+  EXPECT_FALSE(both.converged);
+  for (const TargetResult& r : both.targets) {
+    if (r.key == "friction_angle") EXPECT_TRUE(r.within);
+    if (r.key == "hoek_brown_mi") {
+      EXPECT_FALSE(r.within);
+      // φ within 2° of 45° puts μ within about ±0.16 of 1, m_i = 12 μ^0.6 within ±10 % of 12
+      EXPECT_NEAR(r.error, 12.0 / 18.0 - 1, 0.1 * 12.0 / 18.0);
+    }
+  }
+  std::string all;
+  for (const auto& msg : both.messages) all += msg + "\n";
+  EXPECT_THAT(all, HasSubstr("target hoek_brown_mi = 18 missed"));
+}
+
+// φ = 80° is beyond the model's reach (70.3° at the bound μ = 5): μ stops
+// at its bound, named with the closest φ, and the other targets are met.
+TEST(CalibrateSearch, AFrictionAngleOutOfReachFreezesMuAtItsBound) {
+  MaterialFile m = material_with_targets(kTruth);
+  m.macro.friction_angle = 80.0;
+  CalibrationOptions o = options("phi_far", 1);
+  o.max_tests = 60;
+  Model model;
+  const CalibrationResult res = calibrate(m, o, std::ref(model));
+  EXPECT_FALSE(res.converged);
+  std::string all;
+  for (const auto& msg : res.messages) all += msg + "\n";
+  EXPECT_THAT(all, HasSubstr("target friction_angle = 80 is outside what the model reaches"));
+  EXPECT_THAT(all, HasSubstr("mu at its bound 5"));
+  for (const TargetResult& r : res.targets) EXPECT_EQ(r.within, r.key != "friction_angle") << r.key;
+}
+
+// A friction target needs a confinement calibrate sets itself and a μ to step.
+TEST(CalibrateSearch, FrictionTargetOptionsAreCheckedBeforeAnyWork) {
+  MaterialFile m = material_with_targets(kTruth);
+  m.macro.friction_angle = 40.0;
+  CalibrationOptions o = options("phi_bad", 1);
+  o.set = {{"confinement_ratio", "0.2"}};
+  EXPECT_THROW(
+      {
+        try {
+          check_calibration(m, o);
+        } catch (const InputError& e) {
+          EXPECT_THAT(e.what(), HasSubstr("--set confinement_ratio: calibrate sets the confined test's sigma_3 itself"));
+          throw;
+        }
+      },
+      InputError);
+  o.set.clear();
+  o.confinement_ratio = 0;
+  EXPECT_THROW(check_calibration(m, o), InputError);
+  o.confinement_ratio = 0.1;
+  m.params.erase("mu");
+  EXPECT_THROW(check_calibration(m, o), InputError);
+  // the protocols it runs: the confined one last
+  m.params = kTruth;
+  const std::vector<std::string> protocols = calibration_protocols(check_calibration(m, o), m.macro);
+  ASSERT_EQ(protocols.size(), 3u);
+  EXPECT_THAT(protocols[2], HasSubstr("tests_lab/triaxial_2d.lua"));
 }
 
 // Both tensile strengths given: R_n follows the direct one (the primary),
