@@ -14,6 +14,7 @@ int cmd_bench_vs(int argc, char** argv);  // demlab bench --vs (bench/vs/)
 int cmd_demo(int argc, char** argv);
 int cmd_sweep(int argc, char** argv);
 int cmd_calibrate(int argc, char** argv);
+int cmd_estimate(int argc, char** argv);
 int cmd_regress(int argc, char** argv);
 int cmd_laws(int argc, char** argv);
 int cmd_export(int argc, char** argv);

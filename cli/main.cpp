@@ -32,6 +32,7 @@ const Command kCommands[] = {
     {"run", &demlab::cli::cmd_run, "run a lab protocol (Lua) and write an HDF5 run file"},
     {"report", &demlab::cli::cmd_report, "extract macro properties from run files and draw a report"},
     {"calibrate", &demlab::cli::cmd_calibrate, "micro parameters for a material's macro targets (E, nu, sigma_c, sigma_t)"},
+    {"estimate", &demlab::cli::cmd_estimate, "micro parameters for E and nu (sigma_c, sigma_t) at once, from the fitted relations"},
     {"sweep", &demlab::cli::cmd_sweep, "Monte Carlo / stratified / Latin-hypercube studies (local jobs or MPI)"},
     {"regress", &demlab::cli::cmd_regress, "run a regression suite against its baselines (tests_lab/nightly), or update them"},
     {"bench", &demlab::cli::cmd_bench, "engine throughput benchmarks, one JSON line per case"},

@@ -260,8 +260,7 @@ class Calibration {
   void first_guess() {
     choose_model();
     knc_knt_ = p_.at(n_.knc) / p_.at(n_.knt);
-    const std::string table_path =
-        o_.relation_table == "auto" ? shipped_relation_table(o_.dim, model_extended_) : o_.relation_table;
+    const std::string table_path = relation_table_path(o_.relation_table, o_.dim, model_extended_);
     if (table_path.empty()) {
       res_.first_guess = material_.file.empty() ? "the material's parameters" : material_.file;
       return;
@@ -280,14 +279,7 @@ class Calibration {
   // The plain law's reach is read from the shipped plain relation table of
   // the dimension, or of 2D when none ships for it.
   void choose_model() {
-    PlainReach reach;
-    for (int dim : {o_.dim, 2}) {
-      reach.source = shipped_relation_table(dim);
-      if (reach.source.empty()) continue;
-      reach.ratio_max = load_relation_table(reach.source, material_.reference_radius, material_.law).ratio_max;
-      if (dim != o_.dim) reach.source += ", standing in for the 3D table that does not ship";
-      break;
-    }
+    const PlainReach reach = plain_reach(o_.dim, material_.reference_radius, material_.law);
     const StrengthModel m = choose_strength_model(law_schema(material_.law), o_.dim == 3 ? material_.params_3d : material_.params,
                                                   t_.sigma_c / t_.tensile_strength(), o_.extension, reach, o_.tol_sigma);
     p_ = m.params;

@@ -82,6 +82,29 @@ double relation(const std::vector<double>& coef, std::initializer_list<double> t
   return v;
 }
 
+// The law's parameters other than the relations' five that the table has a column for.
+std::vector<std::string> other_columns(const LawSchema& schema, const CalibrationNames& n,
+                                       const std::map<std::string, size_t>& col) {
+  std::vector<std::string> out;
+  for (const ParamSpec& p : schema.params) {
+    const std::string name = p.name;
+    if (col.count(name) && name != n.knc && name != n.knt && name != n.kt && name != n.rn && name != n.rt)
+      out.push_back(name);
+  }
+  return out;
+}
+
+// One column's values over the rows used: held at one finite value (to
+// rounding: a ratio of two printed numbers), or not.
+struct Constant {
+  double value = NAN;
+  bool one = true;
+  void see(double v) {
+    if (!std::isfinite(v) || (std::isfinite(value) && std::abs(v - value) > 1e-9 * std::abs(value))) one = false;
+    if (!std::isfinite(value)) value = v;
+  }
+};
+
 }  // namespace
 
 RelationTable load_relation_table(const std::string& path, double R, const std::string& law) {
@@ -102,6 +125,9 @@ RelationTable load_relation_table(const std::string& path, double R, const std::
   t.path = path;
   t.reference_radius = R;
   std::vector<std::string> ext = extension_columns(law_schema(law), col);
+  const std::vector<std::string> others = other_columns(law_schema(law), names, col);
+  std::vector<Constant> other_values(others.size());
+  Constant knc_knt;
   std::vector<std::vector<double>> X1, X2;
   std::vector<std::vector<double>> ln_ext;  // per row
   std::vector<double> nu, e_k, ratio, strength;
@@ -120,6 +146,8 @@ RelationTable load_relation_table(const std::string& path, double R, const std::
     if (!(knc > 0 && kt > 0 && rn > 0 && rt > 0 && E > 0 && sc > 0 && st > 0 && std::isfinite(n))) continue;
     std::vector<double> e;
     for (const std::string& name : ext) e.push_back(std::log(v(name)));
+    for (size_t k = 0; k < others.size(); ++k) other_values[k].see(v(others[k]));
+    knc_knt.see(knc / v(names.knt));
     const double x = std::log(kt / knc), y = std::log(rt / rn);
     X1.push_back({1.0, x});
     X2.push_back({1.0, y, x});
@@ -141,6 +169,10 @@ RelationTable load_relation_table(const std::string& path, double R, const std::
     X2[i].insert(X2[i].end(), ln_ext[i].begin(), ln_ext[i].end());
   }
   t.extension = ext;
+  for (size_t k = 0; k < others.size(); ++k)
+    if (other_values[k].one && std::find(ext.begin(), ext.end(), others[k]) == ext.end())
+      t.fixed[others[k]] = other_values[k].value;
+  if (knc_knt.one) t.knc_knt = knc_knt.value;
   t.a = least_squares(X1, nu);
   t.b = least_squares(X1, e_k);
   t.c = least_squares(X2, ratio);
@@ -165,25 +197,37 @@ FirstGuess first_guess(const RelationTable& t, const MaterialFile& m, const LawP
   double x = (g.nu - relation(t.a, {1.0, 0.0}, e)) / t.a[1];
   out.clamped_kt = x < t.x_lo || x > t.x_hi;
   x = std::clamp(x, t.x_lo, t.x_hi);
+  out.nu_fit = relation(t.a, {1.0, x}, e);
+  out.nu_lo = relation(t.a, {1.0, t.x_hi}, e);  // ν falls as K_T/K_nc rises
+  out.nu_hi = relation(t.a, {1.0, t.x_lo}, e);
   const double e_k = relation(t.b, {1.0, x}, e);
-  double y = (std::log(g.sigma_c / g.tensile_strength()) - relation(t.c, {1.0, 0.0, x}, e)) / t.c[1];
-  out.clamped_rt = y < t.y_lo || y > t.y_hi;
-  y = std::clamp(y, t.y_lo, t.y_hi);
-  const double s = relation(t.d, {1.0, y, x}, e);
-  if (!(e_k > 0) || !(s > 0))
-    input_error("relation table '", t.path, "': the fitted E/K_nc (", e_k, ") or sigma_t R/R_n (", s,
-                ") is not positive at K_T/K_nc = ", std::exp(x), ", R_T/R_n = ", std::exp(y));
+  if (!(e_k > 0))
+    input_error("relation table '", t.path, "': the fitted E/K_nc (", e_k, ") is not positive at K_T/K_nc = ", std::exp(x));
   const CalibrationNames n = calibration_names(m.law);
   LawParams p = start;
   const double knc_knt = start.count(n.knc) && start.count(n.knt) ? start.at(n.knc) / start.at(n.knt) : 1.0;
-  const double R = m.reference_radius;
   p[n.knc] = g.E / e_k;
   p[n.knt] = p[n.knc] / knc_knt;
   p[n.kt] = std::exp(x) * p[n.knc];
+  out.kt_knc = std::exp(x);
+  out.params = p;
+  out.rt_rn = out.ratio_fit = out.ratio_lo = out.ratio_hi = NAN;
+  if (!std::isfinite(g.sigma_c) || !std::isfinite(g.tensile_strength())) return out;
+
+  double y = (std::log(g.sigma_c / g.tensile_strength()) - relation(t.c, {1.0, 0.0, x}, e)) / t.c[1];
+  out.clamped_rt = y < t.y_lo || y > t.y_hi;
+  y = std::clamp(y, t.y_lo, t.y_hi);
+  out.ratio_fit = std::exp(relation(t.c, {1.0, y, x}, e));
+  const double r_lo = std::exp(relation(t.c, {1.0, t.y_lo, x}, e)), r_hi = std::exp(relation(t.c, {1.0, t.y_hi, x}, e));
+  out.ratio_lo = std::min(r_lo, r_hi), out.ratio_hi = std::max(r_lo, r_hi);
+  const double s = relation(t.d, {1.0, y, x}, e);
+  if (!(s > 0))
+    input_error("relation table '", t.path, "': the fitted sigma_t R/R_n (", s, ") is not positive at K_T/K_nc = ",
+                std::exp(x), ", R_T/R_n = ", std::exp(y));
+  const double R = m.reference_radius;
   p[n.rn] = g.tensile_strength() * R / s;  // the direct sigma_t, or the Brazilian one standing in for it
   p[n.rt] = std::exp(y) * p[n.rn];
   out.params = p;
-  out.kt_knc = std::exp(x);
   out.rt_rn = std::exp(y);
   return out;
 }
@@ -192,6 +236,22 @@ std::string shipped_relation_table(int dim, bool extended) {
   const std::string stem = extended ? "relations_moment_" : "relations_";
   const fs::path p = fs::path(materials_dir()) / (stem + std::to_string(dim) + "d.csv");
   return fs::exists(p) ? p.string() : "";
+}
+
+std::string relation_table_path(const std::string& option, int dim, bool extended) {
+  return option == "auto" ? shipped_relation_table(dim, extended) : option;
+}
+
+PlainReach plain_reach(int dim, double R, const std::string& law) {
+  PlainReach reach;
+  for (int d : {dim, 2}) {
+    reach.source = shipped_relation_table(d);
+    if (reach.source.empty()) continue;
+    reach.ratio_max = load_relation_table(reach.source, R, law).ratio_max;
+    if (d != dim) reach.source += ", standing in for the 3D table that does not ship";
+    break;
+  }
+  return reach;
 }
 
 }  // namespace demlab

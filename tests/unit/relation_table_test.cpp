@@ -51,6 +51,9 @@ TEST(RelationTable, FitsTheLawsItWasWrittenFrom) {
   EXPECT_NEAR(t.c[1], 0.2, 1e-9);
   EXPECT_NEAR(t.c[2], -0.05, 1e-9);
   EXPECT_NEAR(t.d[0], 0.4, 1e-9);
+  // mu is held at 0.5 over the rows, and K_nc = K_nt: the values the relations were measured at.
+  EXPECT_EQ(t.fixed, (LawParams{{"mu", 0.5}}));
+  EXPECT_EQ(t.knc_knt, 1.0);
 }
 
 TEST(RelationTable, FirstGuessInvertsToTheTarget) {

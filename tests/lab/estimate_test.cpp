@@ -1,0 +1,133 @@
+// `demlab estimate` end to end: for four rows of the monograph's Table 1
+// inside the shipped 2D table's ν range, the estimate (no iteration) is
+// written as a material file and measured by the virtual compression test
+// on several packing seeds; how far E and ν land from the row's targets is
+// printed per row. Also: the estimate takes well under a second, and bad
+// input exits 2 before any work, with the option named.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "tests/support/file_support.hpp"
+
+namespace demlab {
+namespace {
+
+namespace fs = std::filesystem;
+using test::csv_rows;
+using test::shell;
+
+std::string estimate_cmd(const std::string& args) { return std::string(DEMLAB_BINARY) + " estimate " + args; }
+
+struct Table1Row {
+  double E, nu;  // Table 1 (§4.6.3), as printed
+};
+
+// Rows whose ν lies inside materials/relations_2d.csv's range (0.22-0.49
+// measured, 0.21-0.49 by the fitted relation), from 5.4 to 106 GPa.
+const Table1Row kRows[] = {{5.4e9, 0.22}, {89e9, 0.26}, {106e9, 0.324}, {61e9, 0.38}};
+constexpr int kSeeds = 4;
+
+struct Measured {
+  std::vector<double> E, nu;
+  double mean(const std::vector<double>& v) const {
+    double s = 0;
+    for (double x : v) s += x / v.size();
+    return s;
+  }
+  double sd(const std::vector<double>& v) const {
+    const double m = mean(v);
+    double s = 0;
+    for (double x : v) s += (x - m) * (x - m) / (v.size() - 1);
+    return std::sqrt(s);
+  }
+};
+
+// The compression test of `material` on packing seeds 1..kSeeds, through a sweep of the material itself.
+Measured compression_on_seeds(const fs::path& dir, const fs::path& material) {
+  const std::string lab = std::string(DEMLAB_SOURCE_DIR) + "/tests_lab/";
+  std::ofstream(dir / "study.lua") << "return {\n"
+                                   << "  protocols = { compression = '" << lab << "uniaxial_compression_2d.lua' },\n"
+                                   << "  material = '" << material.string() << "',\n"
+                                   << "  samples = " << kSeeds << ", seed = 1,\n"
+                                   << "}\n";
+  const auto [code, log] = shell(std::string(DEMLAB_BINARY) + " sweep " + (dir / "study.lua").string() + " --out " +
+                                 (dir / "sweep").string() + " --jobs 2 --no-report --quiet");
+  EXPECT_EQ(code, 0) << log;
+  std::ifstream in(dir / "sweep" / "results.csv");
+  const auto rows = csv_rows(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()));
+  Measured m;
+  if (rows.empty()) return m;
+  std::map<std::string, size_t> col;
+  for (size_t k = 0; k < rows[0].size(); ++k) col[rows[0][k]] = k;
+  for (size_t r = 1; r < rows.size(); ++r) {
+    EXPECT_EQ(rows[r][col.at("compression.ok")], "1") << log;
+    m.E.push_back(std::stod(rows[r][col.at("compression.E")]));
+    m.nu.push_back(std::stod(rows[r][col.at("compression.nu")]));
+  }
+  return m;
+}
+
+TEST(EstimateLab, Table1RowsMeasuredByTheCompressionTest) {
+  const fs::path root = fs::temp_directory_path() / ("demlab_estimate_lab_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  std::printf("  Table 1 row          estimate  measured over %d seeds (mean ± sd)        error of the mean\n", kSeeds);
+  double worst_E = 0, worst_nu = 0;
+  for (const Table1Row& row : kRows) {
+    const fs::path dir = root / ("nu" + std::to_string(static_cast<int>(std::round(row.nu * 1000))));
+    fs::create_directories(dir);
+    // σt/E as the shipped table's sweep material (granite: 9.3 MPa / 69 GPa), so the automatic
+    // bonding gap is the table's; σc/σt = 2.5, inside the plain law's reach.
+    const double st = row.E * 9.3e6 / 69e9, sc = 2.5 * st;
+    char args[256];
+    std::snprintf(args, sizeof args, "--E %.6g --nu %.6g --sigma-c %.6g --sigma-t %.6g -o %s", row.E, row.nu, sc, st,
+                  (dir / "estimate.json").c_str());
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto [code, out] = shell(estimate_cmd(args));
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_EQ(code, 0) << out;
+    EXPECT_THAT(out, ::testing::Not(::testing::HasSubstr("warning"))) << "inside the table's range: no clamp\n" << out;
+    EXPECT_LT(seconds, 1.0) << "the estimate (program start included)";
+    const Measured m = compression_on_seeds(dir, dir / "estimate.json");
+    ASSERT_EQ(m.E.size(), static_cast<size_t>(kSeeds));
+    const double dE = m.mean(m.E) / row.E - 1, dnu = m.mean(m.nu) - row.nu;
+    std::printf("  E %6.1f GPa nu %.3f  %.2f s    E %6.1f ± %4.1f GPa, nu %.3f ± %.3f    E %+5.1f %%, nu %+.3f\n",
+                row.E / 1e9, row.nu, seconds, m.mean(m.E) / 1e9, m.sd(m.E) / 1e9, m.mean(m.nu), m.sd(m.nu), 100 * dE,
+                dnu);
+    worst_E = std::max(worst_E, std::abs(dE));
+    worst_nu = std::max(worst_nu, std::abs(dnu));
+  }
+  std::printf("  worst: E %.1f %%, nu %.3f\n", 100 * worst_E, worst_nu);
+}
+
+TEST(EstimateLab, BadInputExits2BeforeAnyWork) {
+  const fs::path out = fs::temp_directory_path() / ("demlab_estimate_bad_" + std::to_string(::getpid()) + ".json");
+  const std::pair<std::string, std::string> cases[] = {
+      {"--nu 0.26", "--E is required"},
+      {"--E 69e9 --nu 0.5", "--nu = 0.5, expected a Poisson's ratio in (-1, 0.5)"},
+      {"--E 0 --nu 0.26", "--E = 0 Pa, expected a finite Young's modulus > 0"},
+      {"--E 69e9 --nu 0.26 --sigma-c 1e6 --sigma-t 2e6", "is not above --sigma-t"},
+      {"--E 69e9 --nu 0.26 --dim 5", "--dim = 5, expected 2 or 3"},
+      {"--E 69e9 --nu 0.26 --relations /nonexistent.csv", "relation table '/nonexistent.csv': cannot be read"},
+      {"--E 69e9 --nu 0.26 -o " + out.string(), "a material file needs the strength targets"},
+  };
+  for (const auto& [args, message] : cases) {
+    const auto [code, text] = shell(estimate_cmd(args));
+    EXPECT_EQ(code, 2) << args << "\n" << text;
+    EXPECT_THAT(text, ::testing::HasSubstr(message)) << args;
+  }
+  EXPECT_FALSE(fs::exists(out));  // nothing written
+  // Outside the table's range: an estimate at its edge, a warning, exit 0.
+  const auto [code, text] = shell(estimate_cmd("--E 69e9 --nu 0.1"));
+  EXPECT_EQ(code, 0) << text;
+  EXPECT_THAT(text, ::testing::HasSubstr("warning: target nu = 0.1 lies outside the relations' range"));
+}
+
+}  // namespace
+}  // namespace demlab
