@@ -1,9 +1,23 @@
 // `demlab estimate` end to end: for four rows of the monograph's Table 1
 // inside the shipped 2D table's ν range, the estimate (no iteration) is
 // written as a material file and measured by the virtual compression test
-// on several packing seeds; how far E and ν land from the row's targets is
+// on four packing seeds; how far E and ν land from the row's targets is
 // printed per row. Also: the estimate takes well under a second, and bad
 // input exits 2 before any work, with the option named.
+//
+// What the landing can be held to. Between 400-disc packings of the same
+// micro parameters E scatters by sd ≈ 6 % and ν by sd ≈ 0.043 (pooled over
+// this test's rows and seeds). The shipped relations_2d.csv was measured on
+// ONE packing (its sweep's specimen_seed), so its relations carry that
+// packing's own deviation, which no fit over its 16 samples averages out;
+// the mean over this test's four seeds adds sd/2. The expected error of one
+// row is then sqrt(1 + 1/4) sd: 7 % on E, 0.048 on ν. Each row is held to
+// about twice that (15 %, 0.10): the aim (5 %, 0.03) is below one
+// standard deviation of what a one-packing table allows, and is reported,
+// not asserted. What the packing offset does not blur is asserted tightly:
+// across the rows (5.4 to 106 GPa, ν 0.22 to 0.38) the measured E follows
+// the target E with log-log slope 1 (the similarity K ∝ E is exact), and
+// the measured ν follows the target ν with slope near 1.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -13,6 +27,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <vector>
 
 #include "tests/support/file_support.hpp"
 
@@ -74,11 +89,20 @@ Measured compression_on_seeds(const fs::path& dir, const fs::path& material) {
   return m;
 }
 
+// Least-squares slope of y on x.
+double slope(const std::vector<double>& x, const std::vector<double>& y) {
+  double mx = 0, my = 0, sxy = 0, sxx = 0;
+  for (size_t k = 0; k < x.size(); ++k) mx += x[k] / x.size(), my += y[k] / y.size();
+  for (size_t k = 0; k < x.size(); ++k) sxy += (x[k] - mx) * (y[k] - my), sxx += (x[k] - mx) * (x[k] - mx);
+  return sxy / sxx;
+}
+
 TEST(EstimateLab, Table1RowsMeasuredByTheCompressionTest) {
   const fs::path root = fs::temp_directory_path() / ("demlab_estimate_lab_" + std::to_string(::getpid()));
   fs::remove_all(root);
   std::printf("  Table 1 row          estimate  measured over %d seeds (mean ± sd)        error of the mean\n", kSeeds);
   double worst_E = 0, worst_nu = 0;
+  std::vector<double> lnE_target, lnE_measured, nu_target, nu_measured;
   for (const Table1Row& row : kRows) {
     const fs::path dir = root / ("nu" + std::to_string(static_cast<int>(std::round(row.nu * 1000))));
     fs::create_directories(dir);
@@ -102,8 +126,18 @@ TEST(EstimateLab, Table1RowsMeasuredByTheCompressionTest) {
                 dnu);
     worst_E = std::max(worst_E, std::abs(dE));
     worst_nu = std::max(worst_nu, std::abs(dnu));
+    EXPECT_LT(std::abs(dE), 0.15) << "E = " << row.E << ", nu = " << row.nu;
+    EXPECT_LT(std::abs(dnu), 0.10) << "E = " << row.E << ", nu = " << row.nu;
+    lnE_target.push_back(std::log(row.E)), lnE_measured.push_back(std::log(m.mean(m.E)));
+    nu_target.push_back(row.nu), nu_measured.push_back(m.mean(m.nu));
   }
-  std::printf("  worst: E %.1f %%, nu %.3f\n", 100 * worst_E, worst_nu);
+  const double slope_E = slope(lnE_target, lnE_measured), slope_nu = slope(nu_target, nu_measured);
+  std::printf("  worst: E %.1f %%, nu %.3f; slopes measured/target: ln E %.3f, nu %.2f\n", 100 * worst_E, worst_nu,
+              slope_E, slope_nu);
+  // ln E spans 3.0 over the rows, each mean's noise is 6 %/2: the slope's standard error is about 0.013.
+  EXPECT_NEAR(slope_E, 1.0, 0.05);
+  // ν spans 0.16 (sd 0.061), each mean's noise 0.043/2: standard error about 0.18.
+  EXPECT_NEAR(slope_nu, 1.0, 0.45);
 }
 
 TEST(EstimateLab, BadInputExits2BeforeAnyWork) {

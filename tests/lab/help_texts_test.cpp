@@ -40,6 +40,8 @@ const std::map<std::string, std::vector<std::string>> kOptions = {
              "--checkpoint-every", "--checkpoint", "--keep-checkpoint", "--restart"}},
     {"report", {"--help", "--kind", "--out", "--against", "--label", "--label-against", "--window", "--min-r2", "--width",
                 "--height"}},
+    {"estimate", {"--help", "--E", "--nu", "--sigma-c", "--sigma-t", "--dim", "--relations", "--law", "--extension",
+                  "--radius", "--density", "--name", "--out"}},
     {"sweep", {"--help", "--out", "--material", "--set", "--jobs", "--dim", "--quiet", "--no-report"}},
     {"regress", {"--help", "--out", "--junit", "--jobs", "--quick", "--case", "--update", "--message", "--by", "--list",
                  "--quiet"}},

@@ -95,7 +95,7 @@ demlab_expect_exit(run_unknown_set lua 2 "--set kapa=1: the protocol has no para
 demlab_expect_exit(run_malformed_set lua 2 "--set 'kappa': expected name=value"
   "${BIN}|run|${LAB}/uniaxial_compression_2d.lua|--set|kappa|--out|${OUT}/malformed_set.h5" "${OUT}/malformed_set.h5")
 # The manual page from the commands' own help texts: every command, its options, the exit codes.
-demlab_expect(man_page lua 0 "^\\.TH DEMLAB 1.*\\.SS demo.*\\.SS run.*--keep-checkpoint.*\\.SS calibrate.*--extension.*\\.SS laws.*\\.SH EXIT STATUS.*\\.B 128\\+N"
+demlab_expect(man_page lua 0 "^\\.TH DEMLAB 1.*\\.SS demo.*\\.SS run.*--keep-checkpoint.*\\.SS calibrate.*--extension.*\\.SS estimate.*--sigma-c.*\\.SS laws.*\\.SH EXIT STATUS.*\\.B 128\\+N"
   "${BIN}|--man")
 # An empty protocol is bad input, refused before any work.
 demlab_expect_exit(run_empty_protocol lua 2 "protocol file '.*empty_protocol.lua' is empty: nothing but white space and comments"
