@@ -5,8 +5,8 @@
 // fitted relations and a test can hold them against the monograph's table.
 //
 // Table 1 (K_nc = K_nt, 2D discs, stiffness per unit thickness) was computed
-// with the regression lines of figures 34 and 35; its 44 consistent rows
-// give them back to every printed digit:
+// with the regression lines of figures 34 and 35; 44 of its 47 rows lie on
+// them to 1 part in 10^4, 42 of those to 8 digits:
 //   E/K_nc   = 0.9476 − 1.7087 ν        (fig. 34, eq. 95 with its fitted a_c, b_c)
 //   K_T/K_nc = 3.8945 (2ν − 1)^4         (fig. 35)
 // The text rounds the first to 0.95 at ν = 0 and 0.093 at ν = 0.5, which it

@@ -43,7 +43,7 @@ TEST(SeedTable1, ReproducesTheMonographsTableRows) {
   for (const TableRow& row : kTable1) {
     const SeedTable1 s = seed_table1(2, row.E, row.nu, NAN, NAN, 1e-3);
     ASSERT_TRUE(s.applies) << row.nu;
-    // The table prints 11 digits; its consistent rows lie on the two lines to 2e-10.
+    // The table prints 11 digits; these rows lie on the two lines to 1e-8.
     EXPECT_NEAR(s.knc / row.knc, 1.0, 1e-6) << "E = " << row.E << ", nu = " << row.nu;
     EXPECT_NEAR(s.kt / row.kt, 1.0, 1e-6) << "E = " << row.E << ", nu = " << row.nu;
     EXPECT_EQ(s.knt, s.knc);  // Table 1 is of K_nc = K_nt
