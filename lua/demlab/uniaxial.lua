@@ -28,7 +28,8 @@
 -- on a 3D prism): the lateral walls stay and are servo-controlled
 -- (demlab.servo) to hold σ3. First every wall pair is servoed to σ3 (the
 -- hydrostatic stage), then the axial walls load at V while the lateral ones
--- keep σ3, updated every servo_every steps. A cored 3D cylinder is confined
+-- keep σ3, updated every servo_every steps through the body and every step
+-- through the walls' own contacts (servo.axis_body, servo.axis_contacts). A cored 3D cylinder is confined
 -- by a membrane of boundary-particle forces instead (demlab.membrane, the
 -- triaxial cell's sleeve), re-placed on the moving surface every servo_every
 -- steps, the axial walls servoed to σ3 in the hydrostatic stage. Extra rows:
@@ -67,6 +68,7 @@ U.defaults = {
   confinement = 0,        -- σ3 [Pa] held by servo-controlled lateral walls (compression, walls); 0: free sides
   servo_every = 0,        -- steps between servo updates of the confining walls; 0: one wave transit of the width
   servo_gain = 0.5,       -- fraction of the confinement error the lateral walls correct per update
+  servo_contact_gain = 1.0,  -- the per-step servo through the walls' contacts (servo.axis_contacts); 0: none
 }
 
 -- The test material's contact stiffness [N/m] for the servo (per unit
@@ -298,6 +300,7 @@ function U.load(spec, opts)
   local c_p = math.sqrt(M / spec.material.density)
   local every_servo = o.servo_every > 0 and o.servo_every or math.max(1, math.floor((hi[1] - lo[1]) / c_p / dt))
   local servo_state, since = {}, 0
+  local v_body, face, k_servo = {}, {}, servo_stiffness(spec)  -- per lateral axis, as the last servo update left them
   local function lateral_error()
     local worst, sum = 0.0, 0.0
     for _, l in ipairs(spec.lateral) do
@@ -306,16 +309,19 @@ function U.load(spec, opts)
     end
     return worst, sum / #spec.lateral
   end
-  -- n steps with update() after every every_servo of them; returns the largest error update() returned
-  local function step_updating(n, update)
+  -- n steps with update() after every every_servo of them and each_step(),
+  -- when given, after every other step; returns the largest error they returned
+  local function step_updating(n, update, each_step)
     local worst, left = 0.0, n
     while left > 0 do
-      local s = math.min(left, every_servo - since)
+      local s = each_step and 1 or math.min(left, every_servo - since)
       sim:step(s)
       left, since = left - s, since + s
       if since >= every_servo then
         worst = math.max(worst, update(since))
         since = 0
+      elseif each_step then
+        worst = math.max(worst, each_step())
       end
     end
     return worst
@@ -326,7 +332,18 @@ function U.load(spec, opts)
     for _, l in ipairs(spec.lateral) do
       -- the lateral walls follow the elastic widening ν' ε̇_axial W/2 (walls move outward: negative)
       local v_ff = -nu_lat * (2 * V * speed / L0) * 0.5 * (whi[l] - wlo[l])
-      local sl = servo.axis_body(spec, l, o.confinement, M, o.servo_gain, steps, v_servo, wlo, whi, servo_state, v_ff)
+      local sl
+      sl, v_body[l] = servo.axis_body(spec, l, o.confinement, M, o.servo_gain, steps, v_servo, wlo, whi, servo_state, v_ff)
+      face[l] = specimen.wall_face(spec, l, wlo, whi)
+      worst = math.max(worst, math.abs(sl - o.confinement) / o.confinement)
+    end
+    return worst
+  end
+  local function servo_contacts()
+    local worst = 0.0
+    for _, l in ipairs(spec.lateral) do
+      local sl = servo.axis_contacts(spec, l, o.confinement, k_servo, o.servo_contact_gain, v_body[l] or 0, v_servo,
+        face[l] or specimen.wall_face(spec, l, specimen.wall_box(spec)))
       worst = math.max(worst, math.abs(sl - o.confinement) / o.confinement)
     end
     return worst
@@ -338,7 +355,7 @@ function U.load(spec, opts)
       local now = membrane.stress(skin)
       return math.max(worst, math.abs(now - o.confinement) / o.confinement), now
     end
-    local worst = step_updating(n, servo_walls)
+    local worst = step_updating(n, servo_walls, o.servo_contact_gain > 0 and servo_contacts or nil)
     local now, mean = lateral_error()
     return math.max(worst, now), mean
   end

@@ -1,13 +1,15 @@
 // Confined compression (tests_lab/triaxial_2d.lua, triaxial_3d.lua): lateral
-// walls servo-controlled at σ3 (lua/demlab/servo.lua, S.axis_body), axial
+// walls servo-controlled at σ3 (lua/demlab/servo.lua, S.axis_body and S.axis_contacts), axial
 // walls strain-controlled. Checked on the run files:
 //   - the hydrostatic stage hands over at σ3: the first rows' lateral and
 //     axial stresses are σ3 (the axial walls stay where the stage left them);
 //   - the servo holds σ3 within 1 % over the elastic part of the curve
-//     (10 %–50 % of the peak) and on the median of every row up to the peak
-//     (bond-breaking bursts near the walls move it by more, briefly: the
-//     confinement_error series says by how much), and the mean lateral stress
-//     up to the peak is σ3 within 1 %;
+//     (10 %–50 % of the peak), within 0.5 % on the median of every row up to
+//     the peak and within 1 % on three quarters of them (bond-breaking bursts
+//     near the walls move it by more, for a reading: the confinement_error
+//     series says by how much; the body-level servo alone gave medians of
+//     0.54 % in 2D and 0.36 % in 3D and 39 % and 37.5 % of the rows over 1 %),
+//     and the mean lateral stress up to the peak is σ3 within 1 %;
 //   - confinement strengthens: σ1 at the peak exceeds the unconfined peak of
 //     the same material and seed by more than σ3 (any Mohr–Coulomb material
 //     with φ ≥ 0 has σ1 ≥ σc + σ3);
@@ -62,7 +64,9 @@ void check_confinement(const RunRecord& rec, double sigma3) {
     const double s = -sa[k];
     if (s >= 0.1 * top && s <= 0.5 * top) EXPECT_LE(err[k], 0.01) << "row " << k << " at " << s / top << " of the peak";
   }
-  EXPECT_LE(median(to_peak), 0.01);
+  EXPECT_LE(median(to_peak), 0.005);
+  const auto over = std::count_if(to_peak.begin(), to_peak.end(), [](double e) { return e > 0.01; });
+  EXPECT_LE(over, 0.25 * to_peak.size()) << over << " of " << to_peak.size() << " rows up to the peak over 1 %";
   EXPECT_NEAR(lateral / sigma3, 1.0, 0.01);
 }
 
