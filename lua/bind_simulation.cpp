@@ -7,6 +7,7 @@
 
 #include "engine/io/particle_file.hpp"
 #include "engine/io/snapshot.hpp"
+#include "engine/sim/control_volume.hpp"
 #include "engine/sim/measure.hpp"
 #include "engine/specimen/generate.hpp"
 #include "lua/bind_common.hpp"
@@ -140,6 +141,53 @@ int generate(lua_State* L, Simulation<D>& s) {
     input_error(ctx, ": shape = '", shape, "', expected 'box' or 'cylinder'");
   }
   return push_added(L, s, pos, radii, mat);
+}
+
+// sim:set_density_factors(f): every particle's density becomes f × its
+// material's; f a number (all particles) or a list of one number per particle.
+template <int D>
+int set_density_factors(lua_State* L, Simulation<D>& s) {
+  const std::string ctx = "set_density_factors";
+  const int n = s.particles().size();
+  std::vector<double> f;
+  if (lua_type(L, 2) == LUA_TNUMBER) {
+    f.assign(n, to_finite(L, 2, ctx + ": factor"));
+  } else {
+    f = to_numbers(L, 2, ctx + ": factors");
+    if (static_cast<int>(f.size()) != n)
+      input_error(ctx, ": ", f.size(), " factors for ", n, " particles (expected a number or one factor per particle)");
+  }
+  for (int i = 0; i < n; ++i) s.set_density_factor(i, f[i]);
+  return 0;
+}
+
+// sim:control_volume_solid_fractions{shell =, samples =, box = {lo =, hi =}
+// [, round = {center = {x, y}, radius =}]}: the solid fraction of every
+// particle's control volume (engine/sim/control_volume.hpp), cut by the box
+// (and the disc or cylinder `round`). samples: 32 (2D), 20 (3D) unless given,
+// within 0.1 % (2D) and 0.3 % (3D) of the closed form on a regular lattice.
+template <int D>
+int control_volume_solid_fractions(lua_State* L, Simulation<D>& s) {
+  const std::string ctx = "control_volume_solid_fractions";
+  check_table(L, 2, ctx);
+  check_keys(L, 2, {"shell", "samples", "box", "round"}, ctx);
+  const double shell = number_field(L, 2, "shell", ctx);
+  const double samples = number_field_or(L, 2, "samples", D == 2 ? 32 : 20, ctx);
+  if (samples != std::floor(samples)) input_error(ctx, ": samples = ", samples, ", expected a whole number");
+  const Box<D> box = box_field<D>(L, 2, ctx);
+  SpecimenOutline<D> outline{box.lo, box.hi};
+  if (has_field(L, 2, "round")) {
+    with_field(L, 2, "round", [&](int t) {
+      check_table(L, t, ctx + ": round");
+      check_keys(L, t, {"center", "radius"}, ctx + ".round");
+      const Eigen::Vector2d c = vec_field<2>(L, t, "center", ctx + ".round");
+      outline.round = true, outline.cx = c.x(), outline.cy = c.y();
+      outline.radius = number_field(L, t, "radius", ctx + ".round");
+      return 0;
+    });
+  }
+  push_numbers(L, demlab::control_volume_solid_fractions(s.particles(), shell, outline, static_cast<int>(samples)));
+  return 1;
 }
 
 template <int D>
@@ -633,6 +681,13 @@ const SimMethod kMethods[] = {
                         }),
     accessor("positions", {}, [](auto& s) -> const auto& { return s.particles().x; }),
     accessor("radii", {}, [](auto& s) -> const auto& { return s.particles().r; }),
+    // the masses as the next step uses them (materials and density factors applied)
+    accessor("masses", {}, [](auto& s) -> const auto& {
+      s.time_step();
+      return s.particles().m;
+    }),
+    method<set_density_factors<2>, set_density_factors<3>>("set_density_factors"),
+    method<control_volume_solid_fractions<2>, control_volume_solid_fractions<3>>("control_volume_solid_fractions"),
     // walls and clamped groups
     method<add_wall<2>, add_wall<3>>("add_wall"),
     method<wall<2>, wall<3>>("wall"),

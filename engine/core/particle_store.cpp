@@ -37,7 +37,7 @@ void ParticleStore<D>::serialize(Archive& ar) {
   ar.array_of("r", r, n), ar.array_of("m", m, n), ar.array_of("inv_m", inv_m, n);
   ar.array_of("inertia", inertia, n), ar.array_of("inv_inertia", inv_inertia, n);
   ar.array_of("material", material, n), ar.array_of("flags", flags, n);
-  ar.array_of("group", group, n), ar.array_of("id", id, n);
+  ar.array_of("group", group, n), ar.array_of("id", id, n), ar.array_of("density_factor", density_factor, n);
   ar.value("next_id", next_id);
 }
 

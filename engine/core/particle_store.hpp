@@ -50,6 +50,10 @@ struct ParticleStore {
   std::vector<uint8_t> flags;
   std::vector<int> group;  // clamp group index, -1 for none
   std::vector<int64_t> id; // stable id, survives re-ordering and removals
+  // The particle's density over its material's (§3.3): 1 unless a protocol
+  // gives the particle another density (bulk or micro density, lua/demlab/density.lua).
+  // A factor, not a density, so that it survives a change of material.
+  std::vector<double> density_factor;
   int64_t next_id = 0;     // ids are never reused, even after a removal
 
   int size() const { return static_cast<int>(x.size()); }
@@ -71,6 +75,7 @@ struct ParticleStore {
     flags.push_back(kFree);
     group.push_back(-1);
     id.push_back(next_id++);
+    density_factor.push_back(1.0);
     return size() - 1;
   }
 
@@ -87,7 +92,7 @@ struct ParticleStore {
     };
     squeeze(x), squeeze(v), squeeze(f), squeeze(w), squeeze(t), squeeze(q), squeeze(r), squeeze(m);
     squeeze(inv_m), squeeze(inertia), squeeze(inv_inertia);
-    squeeze(material), squeeze(flags), squeeze(group), squeeze(id);
+    squeeze(material), squeeze(flags), squeeze(group), squeeze(id), squeeze(density_factor);
   }
 
   // Re-orders the particles: the particle now at order[k] moves to k (order
@@ -100,7 +105,7 @@ struct ParticleStore {
     };
     move(x), move(v), move(f), move(w), move(t), move(q), move(r), move(m);
     move(inv_m), move(inertia), move(inv_inertia);
-    move(material), move(flags), move(group), move(id);
+    move(material), move(flags), move(group), move(id), move(density_factor);
   }
 
   bool is_fixed(int i) const { return flags[i] & kFixed; }

@@ -100,6 +100,16 @@ void Simulation<D>::set_particle_material(int i, int material) {
 }
 
 template <int D>
+void Simulation<D>::set_density_factor(int i, double factor) {
+  if (i < 0 || i >= p_.size()) input_error("particle index ", i, " out of range [0, ", p_.size(), ")");
+  if (!(factor > 0.0) || !std::isfinite(factor))
+    input_error("particle ", p_.id[i], ": density factor = ", factor, ", expected a finite value > 0");
+  if (p_.density_factor[i] == factor) return;
+  p_.density_factor[i] = factor;
+  dirty_ = true;
+}
+
+template <int D>
 int Simulation<D>::add_wall(const Vec& point, const Vec& normal, const Vec& velocity, const std::string& name) {
   const int w = bounds_.add_wall(point, normal, velocity, name);
   dirty_ = true;
@@ -201,7 +211,9 @@ void Simulation<D>::validate() {
   const double volume_scale = D == 2 ? thickness_ : 1.0;
   double r_sum = 0.0;
   for (int i = 0; i < p_.size(); ++i) {
-    const double mass = materials_[p_.material[i]].density * T::volume(p_.r[i]) * volume_scale;  // §3.3
+    // §3.3, m = γ V; a factor of 1 leaves γ the material's, bit for bit
+    const double density = materials_[p_.material[i]].density * p_.density_factor[i];
+    const double mass = density * T::volume(p_.r[i]) * volume_scale;
     p_.m[i] = mass;
     p_.inv_m[i] = 1.0 / mass;
     p_.inertia[i] = T::kInertiaFactor * mass * p_.r[i] * p_.r[i] * inertia_scale_;  // eq. 31–32

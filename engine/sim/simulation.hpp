@@ -47,7 +47,7 @@ class StateDigest;
 
 struct Material {
   std::string name;
-  double density;  // particle density [kg/m³]
+  double density;  // particle density [kg/m³], before any per-particle density factor
   std::string law;
   LawParams params;
 };
@@ -93,6 +93,10 @@ class Simulation {
   // material to the test material); mass, time step and contact laws follow
   // at the next step.
   void set_particle_material(int i, int material);
+  // The particle's density becomes factor × its material's (§3.3: a bulk or
+  // micro density instead of the material's); mass, inertia and time step
+  // follow at the next step.
+  void set_density_factor(int i, double factor);
   int add_wall(const Vec& point, const Vec& normal, const Vec& velocity = Vec::Zero(), const std::string& name = "");
   void set_wall_active(int wall, bool active);
   // imposed: the axes whose velocity the group imposes (bit c: axis c); all

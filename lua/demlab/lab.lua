@@ -12,6 +12,7 @@ local quasistatic = require "demlab.quasistatic"
 local uniaxial = require "demlab.uniaxial"
 local materials = require "demlab.materials"
 local brazilian = require "demlab.brazilian"
+local density = require "demlab.density"
 
 local lab = {}
 
@@ -43,6 +44,10 @@ function lab.parameters(overrides)
     qs_tolerance = 0.05,    -- allowed relative peak difference of the V/2 rerun
     snapshots = 0,          -- particle snapshots spread over the loading, plus the start and the end;
                             -- 0: the start, the peak and the end (all written as VTK with --vtk); -1: none
+    particle_density = "grain", -- §3.3: "grain" (the material's density), "bulk" (scaled by 1/(1-n): the
+                            -- specimen weighs the material's density x its volume) or "micro" (per particle,
+                            -- over a control volume); demlab.density, docs/protocol-library.md
+    density_shell = 2.0,    -- micro: the control volume's reach beyond each particle [mean radii]
   }
   for k, v in pairs(overrides or {}) do p[k] = v end
   return p
@@ -62,7 +67,8 @@ function lab.prepare(P, mat)
     diss = dissipation.dissipate(spec)
     bonding.release_walls(spec)
   end
-  return spec, {compaction = comp, dissipation = diss, gap = gap, core = core}
+  local dens = density.apply(spec, {mode = P.particle_density or "grain", shell = P.density_shell or 2.0})
+  return spec, {compaction = comp, dissipation = diss, gap = gap, core = core, density = dens}
 end
 
 local function load(spec, P, V, record, label, duration)
@@ -96,6 +102,9 @@ function lab.check(P)
   need(P.damping >= 0 and P.damping < 1, "damping", "a local damping coefficient in [0, 1)")
   need(P.qs_unbalanced > 0, "qs_unbalanced", "> 0")
   need(P.qs_tolerance > 0, "qs_tolerance", "> 0")
+  need(density.known(P.particle_density), "particle_density", "'" .. table.concat(density.modes, "', '") .. "'")
+  need(type(P.density_shell) == "number" and P.density_shell >= 0, "density_shell",
+    "the control volume's reach beyond each particle >= 0 [mean radii]")
   need(P.snapshots >= -1 and P.snapshots == math.floor(P.snapshots), "snapshots",
     "a whole number: N > 0 spread over the test, 0 the start, the peak and the end, -1 none")
   need(P.boundary == "" or P.boundary == "walls" or P.boundary == "clamps" or P.boundary == "sliding", "boundary",

@@ -185,7 +185,9 @@ demlab_expect(sandbox_sigint_runaway lua 1 "interrupted \\(SIGINT\\).*marked inc
 # Bad --set values: each named with its value and what was expected, before any work.
 foreach(case "n=3.5@parameter n = 3.5: expected a whole number" "n=abc@--set n=abc: expected a number"
              "kappa=-1@parameter kappa = -1: expected 0 < kappa < 1" "r_ratio=0.5@parameter r_ratio = 0.5: expected r_max / r_min >= 1"
-             "aspect=0@parameter aspect = 0: expected height / width > 0" "shape=sphere@parameter shape = sphere: expected 'prism' or 'cylinder'")
+             "aspect=0@parameter aspect = 0: expected height / width > 0" "shape=sphere@parameter shape = sphere: expected 'prism' or 'cylinder'"
+             "particle_density=heavy@parameter particle_density = heavy: expected 'grain', 'bulk', 'micro'"
+             "density_shell=-1@parameter density_shell = -1: expected the control volume's reach beyond each particle >= 0")
   string(REPLACE "@" ";" parts "${case}")
   list(GET parts 0 set)
   list(GET parts 1 regex)
@@ -234,3 +236,6 @@ demlab_expect(bonding_overlap_warning lua 0
 # Moment-carrying bonds leave compaction alone: the same packing with and without kr.
 demlab_expect(compaction_moment_same_packing lua 0 "same packing: 120 particles"
   "${BIN}|run|${HERE}/compaction_moment.lua|--out|${OUT}/compaction_moment.h5")
+# §3.3 particle density on a square lattice: bulk and micro masses against closed forms.
+demlab_expect(particle_density_lattice lua 0 "density lattice ok"
+  "${BIN}|run|${HERE}/particle_density.lua|--out|${OUT}/particle_density.h5")
