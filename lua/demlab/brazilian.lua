@@ -25,6 +25,7 @@
 -- strain limit (δ/D), or at max_steps.
 local util = require "demlab.util"
 local materials = require "demlab.materials"
+local density = require "demlab.density"
 local snapshots = require "demlab.snapshots"
 local quasistatic = require "demlab.quasistatic"
 
@@ -156,7 +157,7 @@ function Bz.load(spec, opts)
   if o.record then demlab.units{force = "N", displacement = "m", stress_bts = "Pa", expansion = "m"} end
   local kn = spec.micro[materials.roles(spec.material).normal_stiffness]
   local k_mod = kn and materials.modulus(kn, dim, spec.r_mean) or macro.E
-  local ramp_steps = o.ramp * g.D * math.sqrt(spec.density / k_mod) / dt
+  local ramp_steps = o.ramp * g.D * math.sqrt(density.of(spec) / k_mod) / dt
   if ramp_steps >= 1 then set_speed(0) else set_speed(1) end
 
   local res = {velocity = V, platen_friction = materials.wall_friction(spec, o.platen_friction), D = g.D,

@@ -61,6 +61,12 @@ local function particle_volumes(spec)
   return v
 end
 
+-- The mean density the particles of `spec` carry [kg/m³]: Dn.apply's, or
+-- the material's for a specimen built without it (a hand-made lattice).
+function Dn.of(spec)
+  return spec.density or spec.material.density
+end
+
 -- Gives the particles of the prepared specimen their density (o.mode) and
 -- records it: spec.density becomes the mean density the particles carry
 -- (their mass over their volume), which the quasi-static velocity and the

@@ -6,7 +6,7 @@
 -- ζ = κ σ / K (eq. 69–72). K must be a modulus [Pa]: in 2D the per-unit-
 -- thickness stiffness already is (N/m²); in 3D K is in N/m and K/R̄ is used.
 -- Then V has units √(Pa² / (kg/m³ · Pa)) = m/s. ρ is the density the
--- particles carry (spec.density, their mean: demlab.density).
+-- particles carry (their mean, demlab.density.of).
 -- The P-wave speed (eq. 73, read as C_p = √(E(1−ν)/(ρ(1+ν)(1−2ν))); the scan
 -- repeats (1−ν) in the denominator) is printed for comparison (V ≪ C_p), and
 -- so are the expected test duration T = Δ_max / (2V) (eq. 75, both loading
@@ -19,6 +19,7 @@
 -- peak must agree with the one at V within a stated tolerance.
 local util = require "demlab.util"
 local materials = require "demlab.materials"
+local density = require "demlab.density"
 
 local Q = {}
 
@@ -38,7 +39,7 @@ function Q.velocity(spec, opts)
   if o.mode ~= "compression" and o.mode ~= "tension" then
     error("quasistatic.velocity: mode = '" .. tostring(o.mode) .. "', expected 'compression' or 'tension'", 2)
   end
-  local rho = spec.density
+  local rho = density.of(spec)
   local roles = materials.roles(spec.material)
   local kn = m[roles.normal_stiffness]
   local k_micro = tension and (m[roles.tension_stiffness] or kn) or kn

@@ -113,7 +113,6 @@ function S.generate(opts)
     mat_test = mat_test, mat_compaction = mat_compaction, walls = walls, r_mean = r_mean,
     n = #radii, seed = o.seed, thickness = o.thickness, solid = solid, soft_compaction = o.soft_compaction,
     knc_compaction = roles.normal_stiffness and soft[roles.normal_stiffness], shape = o.shape,
-    density = o.material.density,  -- the particles' mean density [kg/m³] until demlab.density gives them another
   }
   if o.shape ~= "prism" and o.shape ~= "cylinder" and o.shape ~= "disc" then
     error("specimen.generate: shape = '" .. tostring(o.shape) .. "', expected 'prism', 'cylinder' or 'disc'", 2)

@@ -42,6 +42,7 @@ local servo = require "demlab.servo"
 local membrane = require "demlab.membrane"
 local quasistatic = require "demlab.quasistatic"
 local materials = require "demlab.materials"
+local density = require "demlab.density"
 
 local U = {}
 
@@ -274,7 +275,7 @@ function U.load(spec, opts)
   -- specimen; accelerate over a few wave transits instead
   local kn = spec.micro[materials.roles(spec.material).normal_stiffness]
   local k_mod = kn and materials.modulus(kn, dim, spec.r_mean) or E_target
-  local transit = L0 * math.sqrt(spec.density / k_mod)
+  local transit = L0 * math.sqrt(density.of(spec) / k_mod)
   local ramp_steps = o.ramp * transit / dt
   local speed = 1.0  -- the loading boundaries' speed, a fraction of V (the ramp)
   local function set_speed(f)
@@ -295,7 +296,7 @@ function U.load(spec, opts)
   -- the body's modulus against the lateral walls: the target E (2D: E' = E/(1 − ν²))
   local M = dim == 2 and E_target / (1 - macro.nu ^ 2) or E_target
   local nu_lat = dim == 2 and macro.nu / (1 - macro.nu) or macro.nu  -- ν' of the targets
-  local c_p = math.sqrt(M / spec.density)
+  local c_p = math.sqrt(M / density.of(spec))
   local every_servo = o.servo_every > 0 and o.servo_every or math.max(1, math.floor((hi[1] - lo[1]) / c_p / dt))
   local servo_state, since = {}, 0
   local function lateral_error()

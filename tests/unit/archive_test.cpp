@@ -42,6 +42,7 @@ ParticleStore<D> some_particles() {
     p.v[k] = Dim<D>::Vec::Constant(-0.3 * i);
     p.m[k] = 1.5 + i;
     p.flags[k] = static_cast<uint8_t>(i % 3);
+    p.density_factor[k] = 1.0 + 0.25 * i;
   }
   if constexpr (D == 3) p.q[2] = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
   else p.q[2] = {std::cos(0.7), std::sin(0.7), 0.7};
@@ -57,11 +58,13 @@ void particles_round_trip() {
   EXPECT_TRUE(test::same_bits(p.v, q.v));
   EXPECT_TRUE(test::same_bits(p.q, q.q));
   EXPECT_EQ(p.id, q.id);
+  EXPECT_TRUE(test::same_bits(p.density_factor, q.density_factor));
   EXPECT_EQ(p.next_id, q.next_id);
   EXPECT_TRUE(digest_of(p) == digest_of(q));
   // the checkpoint format: counts, D doubles per vector, 3 (2D) or 4 (3D: w, x, y, z) per orientation
   const size_t n = 5, ang = D == 2 ? 1 : 3, rot = D == 2 ? 3 : 4;
-  EXPECT_EQ(bytes, 15 * 8 + n * 8 * (3 * D + 2 * ang + rot + 5) + n * (2 + 1 + 4 + 8) + 8);
+  // (r, m, inv_m, inertia, inv_inertia, density_factor: 6 doubles each)
+  EXPECT_EQ(bytes, 16 * 8 + n * 8 * (3 * D + 2 * ang + rot + 6) + n * (2 + 1 + 4 + 8) + 8);
 }
 
 TEST(Archive, ParticleStoreRoundTrip2D) { particles_round_trip<2>(); }
