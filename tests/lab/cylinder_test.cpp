@@ -16,16 +16,14 @@
 #include <filesystem>
 
 #include "engine/io/run_file.hpp"
+#include "tests/support/file_support.hpp"
 
 namespace demlab {
 namespace {
 
 namespace fs = std::filesystem;
 
-int run(const std::string& args) {
-  const int status = std::system((std::string(DEMLAB_BINARY) + " run " + args).c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+int run(const std::string& args) { return test::exit_status(std::string(DEMLAB_BINARY) + " run " + args); }
 
 TEST(Cylinder, CoredSpecimenGeometryAndStress) {
   const fs::path dir = fs::temp_directory_path() / ("demlab_cyl_" + std::to_string(::getpid()));

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -17,6 +18,12 @@
 #include "engine/io/run_file.hpp"
 
 namespace demlab::test {
+
+// Runs a shell command, its output left where it goes; returns its exit status (-1: it did not exit).
+inline int exit_status(const std::string& cmd) {
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
 
 // Runs a shell command; returns its exit status and what it printed (stdout + stderr).
 inline std::pair<int, std::string> shell(const std::string& cmd) {

@@ -95,6 +95,13 @@ CalibrationOptions options(const std::string& name, int seeds) {
   return o;
 }
 
+// A result's messages, one a line, to search.
+std::string lines_of(const std::vector<std::string>& messages) {
+  std::string all;
+  for (const std::string& m : messages) all += m + "\n";
+  return all;
+}
+
 // Every target within its tolerance, worked out here from the options.
 bool meets(const Macro& m, const MacroTargets& t, const CalibrationOptions& o) {
   return std::abs(m.E / t.E - 1) <= o.tol_E && std::abs(m.nu - t.nu) <= o.tol_nu &&
@@ -142,8 +149,7 @@ TEST(CalibrateSearch, ATargetFoundOutOfReachCostsNoExtraIterationWhenTheRestIsMe
   EXPECT_EQ(res.steps.size(), 1u);
   EXPECT_EQ(model.calls, 1);
   EXPECT_FALSE(res.converged);
-  std::string all;
-  for (const auto& s : res.messages) all += s + "\n";
+  const std::string all = lines_of(res.messages);
   EXPECT_THAT(all, HasSubstr("target nu = -0.1 is outside what the model reaches"));
   EXPECT_THAT(all, ::testing::Not(HasSubstr("budget")));
 }
@@ -161,8 +167,7 @@ TEST(CalibrateSearch, MissesInsideTheSeedsNoiseStopTheSearch) {
   // E's scatter is ±6 % too (sd 6 %, standard error 3.5 %), its mean exact.
   const CalibrationResult res = calibrate(m, o, std::ref(model));
   EXPECT_EQ(res.steps.size(), 1u);
-  std::string all;
-  for (const auto& s : res.messages) all += s + "\n";
+  const std::string all = lines_of(res.messages);
   EXPECT_THAT(all, HasSubstr("inside the seeds' noise"));
   EXPECT_THAT(all, HasSubstr("nu misses by 0.03"));
   EXPECT_TRUE(res.iterated);
@@ -310,8 +315,7 @@ TEST(CalibrateSearch, HoekBrownMiAloneStepsMuAndBesideAFrictionAngleIsReported) 
       EXPECT_NEAR(r.error, 12.0 / 18.0 - 1, 0.1 * 12.0 / 18.0);
     }
   }
-  std::string all;
-  for (const auto& msg : both.messages) all += msg + "\n";
+  const std::string all = lines_of(both.messages);
   EXPECT_THAT(all, HasSubstr("target hoek_brown_mi = 18 missed"));
 }
 
@@ -325,8 +329,7 @@ TEST(CalibrateSearch, AFrictionAngleOutOfReachFreezesMuAtItsBound) {
   Model model;
   const CalibrationResult res = calibrate(m, o, std::ref(model));
   EXPECT_FALSE(res.converged);
-  std::string all;
-  for (const auto& msg : res.messages) all += msg + "\n";
+  const std::string all = lines_of(res.messages);
   EXPECT_THAT(all, HasSubstr("target friction_angle = 80 is outside what the model reaches"));
   EXPECT_THAT(all, HasSubstr("mu at its bound 5"));
   for (const TargetResult& r : res.targets) EXPECT_EQ(r.within, r.key != "friction_angle") << r.key;
@@ -395,8 +398,7 @@ TEST(CalibrateSearch, BothTensileStrengthsTheDirectOneStepsRnTheOtherIsReported)
       EXPECT_NEAR(r.error, 1.2 / 1.5 - 1, 0.05 * 0.2);  // σt within 5 %: the ratio's error within 5 % of itself
     }
   }
-  std::string all;
-  for (const auto& msg : off.messages) all += msg + "\n";
+  const std::string all = lines_of(off.messages);
   EXPECT_THAT(all, HasSubstr("target sigma_t_brazilian = 1.35e+07 missed"));
   EXPECT_THAT(all, HasSubstr("sigma_t_brazilian/sigma_t = 1.2 against the targets' 1.5"));
 }
