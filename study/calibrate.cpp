@@ -703,7 +703,7 @@ class Calibration {
   Secant ratio_search_{0.5, false, {}};  // d ln(σc/σt)/d ln(R_T/R_n): stronger shear bonds raise σc
   FrictionTarget friction_, friction_other_;  // the primary steps μ, the other is reported
   std::string mu_;                            // the law's name of its friction coefficient
-  Secant friction_search_{16.2, true, {}};    // d(friction target)/d ln μ: more friction, a steeper envelope
+  Secant friction_search_{0.0, true, {}};     // its prior slope: FrictionTarget::prior_slope(), set with the target
   bool nu_frozen_ = false, ratio_frozen_ = false, friction_frozen_ = false, failed_ = false;
 };
 
