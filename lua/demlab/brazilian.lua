@@ -35,7 +35,8 @@ Bz.defaults = {
   velocity = 0,           -- speed of each platen [m/s] (demlab.quasistatic.velocity); required
   gauge_layers = 1,       -- width of the expansion gauge bands, in mean diameters
   stop_fraction = 0.5,    -- stop once F < stop_fraction F_max after the peak
-  strain_limit = 0,       -- δ/D at which to stop; 0: 60 σt/E of the material targets
+  strain_limit = 0,       -- δ/D at which to stop; 0: 60 σt/E of the material targets (σt × strength_scale)
+  strength_scale = 1,     -- the specimen's expected strength over the material's target σt (lab.parameters)
   max_steps = 0,          -- 0: 4 × the steps the strain limit needs
   rows = 200,             -- records expected up to the estimated peak (sets the record interval)
   record = true,
@@ -121,9 +122,10 @@ function Bz.load(spec, opts)
   local sim, dim = spec.sim, spec.dim
   if not (o.velocity > 0) then error("brazilian.load: velocity must be > 0 (see demlab.quasistatic.velocity)", 2) end
   local macro = spec.material.macro
-  local strain_peak = 3 * macro.sigma_t / macro.E  -- the centre's compressive strain at the splitting peak
+  local sigma_t = macro.sigma_t * o.strength_scale
+  local strain_peak = 3 * sigma_t / macro.E  -- the centre's compressive strain at the splitting peak
   -- a bonded disc splits at 1–6 × the direct σt (σt,BTS/σt is the model's, not the target's): room to its peak
-  local strain_limit = o.strain_limit > 0 and o.strain_limit or 60 * macro.sigma_t / macro.E
+  local strain_limit = o.strain_limit > 0 and o.strain_limit or 60 * sigma_t / macro.E
   local g = Bz.geometry(spec)
   local d = 2 * spec.r_mean
   local V = o.velocity

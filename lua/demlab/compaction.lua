@@ -18,6 +18,8 @@ C.defaults = {
   pressure = 0,         -- confining stress of the dense packing [Pa]; 0: 1e-3 × the compaction material's
                         -- K_nc (2D) or K_nc/R̄ (3D), overlaps of about 1e-3 of a diameter
   final_pressure = 0,   -- stress the walls are eased to before bonding [Pa]; 0: 0.1 σt × soft_compaction
+                        -- × strength_scale
+  strength_scale = 1,   -- the specimen's expected strengths over the material's targets (lab.parameters)
   gain = 0.05,          -- servo gain (fraction of the one-layer correction per step)
   step_limit = 5e-4,    -- largest wall travel per step, in mean radii
   tolerance = 0.02,     -- |σ − p| / p on every axis at the end of each stage
@@ -54,6 +56,7 @@ function C.compact(spec, opts)
   local k = knc * (dim == 2 and spec.thickness or 1)
   local p1 = o.pressure > 0 and o.pressure or 1e-3 * materials.modulus(knc, dim, spec.r_mean)
   local p2 = o.final_pressure > 0 and o.final_pressure or 0.1 * spec.material.macro.sigma_t * spec.soft_compaction
+    * o.strength_scale
   local n1, r1 = servo(spec, o, p1, k, "compaction")
   local porosity_dense = specimen.porosity(spec)
   -- ease off a decade at a time, so that the packing follows the walls

@@ -34,6 +34,9 @@ function lab.parameters(overrides)
     platen_friction = -1,   -- walls (and the Brazilian platens): their contacts' friction; < 0: the law's mu
     stop_fraction = 0.5,
     strain_limit = 0,       -- 0: 8 σ/E of the targets
+    strength_scale = 1,     -- the specimen's expected strengths over the material's targets: the loading
+                            -- (velocity, record interval, strain limit) and the final compaction pressure
+                            -- follow σ × strength_scale; the bonding gap does not (a sweep over R_n sets it)
     rows = 200,
     damping = 0.7,          -- local damping during loading
     gap_t = -1,             -- bonding gap tolerance [m]; < 0: automatic (middle of the §4.4 tension bounds)
@@ -57,7 +60,7 @@ end
 function lab.prepare(P, mat)
   local spec = specimen.generate{dim = P.dim, material = mat, n = P.n, r_mean = P.r_mean, r_ratio = P.r_ratio,
     aspect = P.aspect, shape = P.shape, seed = demlab.seed()}
-  local comp = compaction.compact(spec)
+  local comp = compaction.compact(spec, {strength_scale = P.strength_scale})
   local diss = dissipation.dissipate(spec)
   local gap = bonding.bond(spec, {gap_t = P.gap_t, gap_c = P.gap_c, strict = P.gap_strict})
   -- a cylinder is cored from the bonded prism, as a core is drilled from cemented rock
@@ -74,7 +77,7 @@ end
 local function load(spec, P, V, record, label, duration)
   return uniaxial.load(spec, {mode = P.test, boundary = P.boundary, platen_friction = P.platen_friction,
     velocity = V, stop_fraction = P.stop_fraction,
-    strain_limit = P.strain_limit, rows = P.rows, damping = P.damping, record = record,
+    strain_limit = P.strain_limit, strength_scale = P.strength_scale, rows = P.rows, damping = P.damping, record = record,
     snapshots = record and P.snapshots or 0, label = label, duration = duration, confinement = P.confinement or 0})
 end
 
@@ -98,6 +101,7 @@ function lab.check(P)
   need(P.kappa > 0 and P.kappa < 1, "kappa", "0 < kappa < 1 (eq. 67-68; 0.005 is quasi-static)")
   need(P.stop_fraction > 0 and P.stop_fraction < 1, "stop_fraction", "a fraction of the peak in (0, 1)")
   need(P.strain_limit >= 0, "strain_limit", ">= 0 (0: 8 sigma/E of the targets)")
+  need(P.strength_scale > 0, "strength_scale", "> 0 (the specimen's expected strengths over the material's targets)")
   need(P.rows >= 1, "rows", ">= 1")
   need(P.damping >= 0 and P.damping < 1, "damping", "a local damping coefficient in [0, 1)")
   need(P.qs_unbalanced > 0, "qs_unbalanced", "> 0")
@@ -189,7 +193,7 @@ function lab.uniaxial(P)
   local a = spec.axis
   local area = specimen.cross_section(spec)
   local qs = quasistatic.velocity(spec, {mode = P.test, kappa = P.kappa, length = hi[a] - lo[a], area = area,
-    strain_expected = P.strain_limit > 0 and P.strain_limit or 0})
+    strain_expected = P.strain_limit > 0 and P.strain_limit or 0, strength_scale = P.strength_scale})
   demlab.meta("velocity", qs.V, "m/s")
   local res = load(spec, P, qs.V, true, nil, qs.duration)
   uniaxial.record_summary(res)
@@ -213,10 +217,11 @@ function lab.brazilian(P)
   local g = brazilian.geometry(spec)
   -- the splitting is a tensile failure: eq. 68 (σt, K_nt) sets the velocity
   local qs = quasistatic.velocity(spec, {mode = "tension", kappa = P.kappa, length = g.D, area = g.D * g.t,
-    strain_expected = P.strain_limit > 0 and P.strain_limit or 0})
+    strain_expected = P.strain_limit > 0 and P.strain_limit or 0, strength_scale = P.strength_scale})
   demlab.meta("velocity", qs.V, "m/s")
   local res = brazilian.load(spec, {velocity = qs.V, stop_fraction = P.stop_fraction, strain_limit = P.strain_limit,
-    rows = P.rows, damping = P.damping, snapshots = P.snapshots, platen_friction = P.platen_friction})
+    rows = P.rows, damping = P.damping, snapshots = P.snapshots, platen_friction = P.platen_friction,
+    strength_scale = P.strength_scale})
   brazilian.record_summary(res)
   local cert = quasistatic.certify(res, {unbalanced = P.qs_unbalanced})
   return {spec = spec, prep = prep, qs = qs, result = res, certificate = cert}

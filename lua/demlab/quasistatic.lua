@@ -29,6 +29,7 @@ Q.defaults = {
   length = 0,             -- distance between the loading boundaries [m]
   area = 0,               -- cross-section [m²] (2D: width × thickness)
   strain_expected = 0,    -- strain at the end of the test (for the duration); 0: 3 σ/E
+  strength_scale = 1,     -- the specimen's expected strength over the material's target σ (lab.parameters)
   verbose = true,
 }
 
@@ -44,7 +45,7 @@ function Q.velocity(spec, opts)
   local kn = m[roles.normal_stiffness]
   local k_micro = tension and (m[roles.tension_stiffness] or kn) or kn
   local E = tension and macro.E_tension or macro.E
-  local sigma = tension and macro.sigma_t or macro.sigma_c
+  local sigma = (tension and macro.sigma_t or macro.sigma_c) * o.strength_scale
   local K
   if k_micro then
     K = materials.modulus(k_micro, spec.dim, spec.r_mean)

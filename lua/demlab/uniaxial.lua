@@ -55,7 +55,8 @@ U.defaults = {
   clamp_layers = 2,       -- thickness of each clamped end layer, in mean diameters
   gauge_layers = 1,       -- thickness of the lateral gauge bands, in mean diameters
   stop_fraction = 0.5,    -- stop once |σ| < stop_fraction |σ_peak| after the peak
-  strain_limit = 0,       -- |ε_axial| at which to stop; 0: 8 σ/E of the material targets
+  strain_limit = 0,       -- |ε_axial| at which to stop; 0: 8 σ/E of the material targets (σ × strength_scale)
+  strength_scale = 1,     -- the specimen's expected strength over the material's target σ (lab.parameters)
   max_steps = 0,          -- 0: 4 × the steps the strain limit needs
   rows = 200,             -- records expected up to the strain at the target peak (sets the record interval)
   record = true,          -- write rows to the run record (false: keep them in the result only)
@@ -184,7 +185,7 @@ function U.load(spec, opts)
   end
   if not (o.velocity > 0) then error("uniaxial.load: velocity must be > 0 (see demlab.quasistatic.velocity)", 2) end
   local macro = spec.material.macro
-  local sigma_target = tension and macro.sigma_t or macro.sigma_c
+  local sigma_target = (tension and macro.sigma_t or macro.sigma_c) * o.strength_scale
   local E_target = tension and macro.E_tension or macro.E
   local strain_peak = sigma_target / E_target
   local strain_limit = o.strain_limit > 0 and o.strain_limit or 8 * strain_peak
