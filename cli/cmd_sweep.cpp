@@ -51,6 +51,7 @@ SweepTable gather(const std::vector<std::string>& columns, std::vector<SampleRow
     for (size_t k = 0; rank == 0 && k + width <= all.size(); k += width) {
       SampleRow row;
       row.sample = static_cast<int>(all[k]);
+      row.packing = static_cast<int>(all[k + 1]);
       row.values.assign(all.begin() + k, all.begin() + k + width);
       table.rows.push_back(std::move(row));
     }
@@ -58,7 +59,8 @@ SweepTable gather(const std::vector<std::string>& columns, std::vector<SampleRow
 #else
   (void)ranks;
 #endif
-  std::sort(table.rows.begin(), table.rows.end(), [](auto& a, auto& b) { return a.sample < b.sample; });
+  std::sort(table.rows.begin(), table.rows.end(),
+            [](auto& a, auto& b) { return std::pair(a.sample, a.packing) < std::pair(b.sample, b.packing); });
   return table;
 }
 
@@ -71,7 +73,7 @@ void study_report(const Study& study, const SweepOptions& o, const SweepTable& t
   if (study.report == StudyReport::envelope) {
     std::vector<std::string> runs;
     for (const SampleRow& r : table.rows)
-      for (const StudyProtocol& p : study.protocols) runs.push_back(paths.run(r.sample, p.label));
+      for (const StudyProtocol& p : study.protocols) runs.push_back(paths.run(r.sample, p.label, r.packing));
     ReportRequest req;
     req.out_dir = (std::filesystem::path(paths.out) / "report_envelope").string();
     req.sets.push_back(load_run_set(study.name, runs));
@@ -83,7 +85,7 @@ void study_report(const Study& study, const SweepOptions& o, const SweepTable& t
   }
   for (const StudyProtocol& p : study.protocols) {
     std::vector<std::string> runs;
-    for (const SampleRow& r : table.rows) runs.push_back(paths.run(r.sample, p.label));
+    for (const SampleRow& r : table.rows) runs.push_back(paths.run(r.sample, p.label, r.packing));
     ReportRequest req;
     req.out_dir = (std::filesystem::path(paths.out) / ("report_" + p.label)).string();
     req.sets.push_back(load_run_set(p.label, runs));
@@ -136,8 +138,10 @@ int sweep(int argc, char** argv, int rank, int ranks) {
   int ok = 0;
   const auto ok_col = std::find(columns.begin(), columns.end(), study.protocols.front().label + ".ok") - columns.begin();
   for (const SampleRow& r : table.rows) ok += r.values[ok_col] == 1.0;
-  std::cerr << "sweep '" << study.name << "': " << table.rows.size() << " samples, " << ok << " with a result for '"
-            << study.protocols.front().label << "'\n";
+  std::cerr << "sweep '" << study.name << "': " << table.rows.size() / study.seeds << " samples";
+  if (study.seeds > 1) std::cerr << " on " << study.seeds << " packings each";
+  std::cerr << ", " << ok << " runs with a result for '" << study.protocols.front().label << "' of " << table.rows.size()
+            << "\n";
   for (const auto& f : files) std::cout << f << "\n";
   study_report(study, o, table);
   return kExitOk;

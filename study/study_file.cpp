@@ -204,6 +204,10 @@ Study read_study_file(const std::string& path) {
       const double n = number_at(L, -1, at);
       if (n < 1 || n != std::floor(n) || n > 1e6) input_error(at, " = ", n, ", expected a whole number from 1 to 1e6");
       s.samples = static_cast<int>(n);
+    } else if (key == "seeds") {
+      const double n = number_at(L, -1, at);
+      if (n < 1 || n != std::floor(n) || n > 1000) input_error(at, " = ", n, ", expected a whole number from 1 to 1000");
+      s.seeds = static_cast<int>(n);
     } else if (key == "seed" || key == "specimen_seed") {
       const double v = number_at(L, -1, at);
       if (v < 0 || v != std::floor(v) || v > 9.0e15) input_error(at, " = ", v, ", expected a whole number >= 0");
@@ -211,7 +215,7 @@ Study read_study_file(const std::string& path) {
       (key == "seed" ? has_seed : has_specimen_seed) = true;
     } else {
       input_error(where, ": unknown field '", key,
-                  "' (known: name, protocols, material, set, vary, method, samples, seed, specimen_seed, report)");
+                  "' (known: name, protocols, material, set, vary, method, samples, seed, specimen_seed, seeds, report)");
     }
     lua_pop(L, 1);
   }
@@ -219,6 +223,9 @@ Study read_study_file(const std::string& path) {
   if (s.samples == 0) input_error(where, ": field 'samples' is missing");
   if (!has_seed) input_error(where, ": field 'seed' is missing (every study states its seed)");
   if (!has_specimen_seed) s.specimen_seed = s.seed;
+  if (s.seeds > 1 && s.factors.empty())
+    input_error(where, ": field 'seeds' = ", s.seeds,
+                " needs 'vary': without it the study is of the material itself and 'samples' counts its seeds");
   for (const auto& p : s.protocols)
     if (!exists_checked(p.path, where, "protocol '" + p.label + "' file"))
       input_error(where, ": protocol '", p.label, "' file '", p.path, "' does not exist");

@@ -14,6 +14,7 @@
 //     samples   = 20,
 //     seed      = 1,                                   -- sampling; the specimen seed is 'specimen_seed'
 //     specimen_seed = 1,                               -- optional, default: seed (one packing for all samples)
+//     seeds     = 3,                                   -- optional, default 1: packings per sample
 //     report    = "relations",                         -- optional: relations (one per protocol) | envelope
 //   }
 //
@@ -24,6 +25,11 @@
 // unchanged, sample k on the packing seeded specimen_seed + k, so `samples`
 // counts the seeds (tests_lab/studies/envelope_2d.lua: the strength envelope
 // of one material on the same specimens).
+//
+// With `seeds = N` every sample runs on N packings, seeded specimen_seed + j
+// (j = 0 … N − 1), the same N for every sample, so the seed-to-seed scatter
+// of each relation is measured beside it; the results table has one row per
+// sample and packing.
 //
 // Paths are relative to the study file. The file runs in the strictest
 // sandbox (lua/sandbox.hpp: the base, string, table and math libraries) under
@@ -57,12 +63,15 @@ struct Study {
   SamplingMethod method = SamplingMethod::kLatinHypercube;
   int samples = 0;
   uint64_t seed = 1, specimen_seed = 1;
+  int seeds = 1;  // packings per sample (micro groups varied only)
   StudyReport report = StudyReport::relations;
 
-  // The specimen seed of sample k: one packing for all samples when micro
-  // groups vary (the samples differ by their material only), one per sample
-  // when nothing varies (the samples are the seeds).
-  uint64_t specimen_seed_of(int sample) const { return factors.empty() ? specimen_seed + sample : specimen_seed; }
+  // The specimen seed of sample k on its packing j: the same packings for all
+  // samples when micro groups vary (the samples differ by their material
+  // only), one per sample when nothing varies (the samples are the seeds).
+  uint64_t specimen_seed_of(int sample, int packing = 0) const {
+    return factors.empty() ? specimen_seed + sample : specimen_seed + packing;
+  }
 };
 
 Study read_study_file(const std::string& path);

@@ -25,12 +25,16 @@ namespace fs = std::filesystem;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 const char* const kMacro[] = {"ok", "E_prime", "nu_prime", "E", "nu", "peak", "strain_at_peak", "elastic_limit_stress"};
+// The packing each run was prepared on (lua/demlab/compaction.lua, bonding.lua).
+const char* const kPacking[] = {"porosity", "coordination", "bond_coordination"};
 
 std::string sample_tag(int k) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "s%05d", k);
   return buf;
 }
+
+std::string run_tag(int k, int packing) { return sample_tag(k) + (packing > 0 ? "_p" + std::to_string(packing) : ""); }
 
 int study_dim(const Study& study, const SweepOptions& o) {
   if (o.dim == 2 || o.dim == 3) return o.dim;
@@ -53,14 +57,45 @@ bool run_is_complete(const std::string& path) {
 // Round-trip exact by default (the results table); fewer digits for progress lines.
 std::string fmt(double v, int digits = 17) { return format_g(v, digits); }
 
+// A run's columns: kMacro (ok = 0 and NaN without a result), then kPacking.
+// `tag` names the run in the message when it has no result ("": quiet).
+std::vector<double> run_result(const std::string& path, const std::string& tag) {
+  std::vector<double> m(std::size(kMacro) + std::size(kPacking), kNaN);
+  m[0] = 0.0;
+  try {
+    const RunRecord rec = read_run_file(path);
+    const std::string* test = rec.find_text("test");
+    if (test && *test == "brazilian") {
+      // no axial strain to extract from: the peak column holds its strength, σt,BTS
+      m[0] = 1.0;
+      m[5] = rec.meta_or_nan("sigma_t_bts");
+    } else {
+      const RunProperties props = extract(rec);
+      const double macro[] = {1.0, props.E_prime, props.nu_prime, props.E, props.nu, props.peak_stress,
+                              props.strain_at_peak, props.has_elastic_limit ? props.elastic_limit_stress : kNaN};
+      std::copy(std::begin(macro), std::end(macro), m.begin());
+    }
+    for (size_t i = 0; i < std::size(kPacking); ++i) m[std::size(kMacro) + i] = rec.meta_or_nan(kPacking[i]);
+  } catch (const std::exception& e) {
+    if (!tag.empty()) std::cerr << "  " << tag << ": no result: " << e.what() << "\n";
+  }
+  return m;
+}
+
 }  // namespace
 
 std::string SweepPaths::material(int k) const { return (fs::path(out) / "materials" / (sample_tag(k) + ".json")).string(); }
-std::string SweepPaths::run(int k, const std::string& label) const {
-  return (fs::path(out) / "runs" / (sample_tag(k) + "_" + label + ".h5")).string();
+std::string SweepPaths::run(int k, const std::string& label, int packing) const {
+  return (fs::path(out) / "runs" / (run_tag(k, packing) + "_" + label + ".h5")).string();
 }
-std::string SweepPaths::log(int k, const std::string& label) const {
-  return (fs::path(out) / "logs" / (sample_tag(k) + "_" + label + ".log")).string();
+std::string SweepPaths::log(int k, const std::string& label, int packing) const {
+  return (fs::path(out) / "logs" / (run_tag(k, packing) + "_" + label + ".log")).string();
+}
+
+double sample_strength_scale(const LawSchema& law, const LawParams& base, const LawParams& sample) {
+  const ParamSpec* rn = law.with_role(ParamRole::tensile_strength);
+  if (!rn || !base.count(rn->name) || !sample.count(rn->name) || !(base.at(rn->name) > 0)) return 1.0;
+  return sample.at(rn->name) / base.at(rn->name);
 }
 
 SweepPaths sweep_paths(const Study& study, const SweepOptions& o) {
@@ -82,7 +117,7 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
   const SweepPaths paths = sweep_paths(study, o);
   for (const char* sub : {"materials", "runs", "logs"}) fs::create_directories(fs::path(paths.out) / sub);
 
-  columns = {"sample"};
+  columns = {"sample", "packing", "specimen_seed"};
   for (const Factor& f : study.factors) columns.push_back(f.name);
   // The micro parameters of each sample, but for those varied raw: their factor column holds them.
   std::vector<std::string> param_columns;
@@ -92,8 +127,10 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
     if (!varied) param_columns.push_back(p.name);
   }
   for (const std::string& p : param_columns) columns.push_back(p);
-  for (const StudyProtocol& p : study.protocols)
+  for (const StudyProtocol& p : study.protocols) {
     for (const char* m : kMacro) columns.push_back(p.label + "." + m);
+    for (const char* m : kPacking) columns.push_back(p.label + "." + m);
+  }
 
   if (o.rank == 0) {
     std::ofstream plan_csv(fs::path(paths.out) / "plan.csv");
@@ -111,7 +148,11 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
   std::vector<int> mine;
   std::vector<LawParams> params(study.samples);
   std::vector<Job> jobs;
-  std::vector<std::pair<int, std::string>> job_of;
+  struct RunOf {
+    int sample, packing;
+    std::string label;
+  };
+  std::vector<RunOf> job_of;
   const std::string exe = self_executable();
   int skipped = 0;
   for (int k = o.rank; k < study.samples; k += o.ranks) {
@@ -124,26 +165,29 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
     (dim == 3 && !base.params_3d.empty() ? m.params_3d : m.params) = params[k];
     m.notes = "sample " + std::to_string(k) + " of study '" + study.name + "' (" + study.file + ")";
     write_material_file(paths.material(k), m);
-    for (const StudyProtocol& p : study.protocols) {
-      const std::string run = paths.run(k, p.label);
-      if (run_is_complete(run)) {
-        ++skipped;
-        continue;
+    const double scale = sample_strength_scale(law, base_params, params[k]);
+    for (int j = 0; j < study.seeds; ++j)
+      for (const StudyProtocol& p : study.protocols) {
+        const std::string run = paths.run(k, p.label, j);
+        if (run_is_complete(run)) {
+          ++skipped;
+          continue;
+        }
+        Job job;
+        job.argv = {exe, "run", p.path, "--material", paths.material(k), "--seed",
+                    std::to_string(study.specimen_seed_of(k, j)), "--out", run};
+        std::map<std::string, std::string> set = study.set;
+        if (scale != 1.0 && !set.count("strength_scale")) set["strength_scale"] = fmt(scale);
+        for (const auto& [key, value] : p.set) set[key] = value;  // the protocol's own win
+        for (const auto& [key, value] : set) {
+          job.argv.push_back("--set");
+          job.argv.push_back(key + "=" + value);
+        }
+        job.log_path = paths.log(k, p.label, j);
+        job.lock_path = run + ".lock";
+        jobs.push_back(job);
+        job_of.push_back({k, j, p.label});
       }
-      Job job;
-      job.argv = {exe, "run", p.path, "--material", paths.material(k), "--seed",
-                  std::to_string(study.specimen_seed_of(k)), "--out", run};
-      std::map<std::string, std::string> set = study.set;
-      for (const auto& [key, value] : p.set) set[key] = value;  // the protocol's own win
-      for (const auto& [key, value] : set) {
-        job.argv.push_back("--set");
-        job.argv.push_back(key + "=" + value);
-      }
-      job.log_path = paths.log(k, p.label);
-      job.lock_path = run + ".lock";
-      jobs.push_back(job);
-      job_of.emplace_back(k, p.label);
-    }
   }
   if (!o.quiet)
     std::cerr << "sweep '" << study.name << "': rank " << o.rank << "/" << o.ranks << ", " << mine.size()
@@ -154,8 +198,8 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
     ++done;
     failed += r.exit_code != 0;
     if (o.quiet) return;
-    std::cerr << "  [" << done << "/" << jobs.size() << "] " << sample_tag(job_of[r.index].first) << " "
-              << job_of[r.index].second;
+    std::cerr << "  [" << done << "/" << jobs.size() << "] " << run_tag(job_of[r.index].sample, job_of[r.index].packing)
+              << " " << job_of[r.index].label;
     if (r.locked)
       std::cerr << " not started: process " << r.locker_pid << " is still writing it (" << jobs[r.index].lock_path << ")\n";
     else
@@ -164,34 +208,19 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
   });
 
   std::vector<SampleRow> rows;
-  for (int k : mine) {
-    SampleRow row;
-    row.sample = k;
-    row.values.push_back(k);
-    for (double v : plan[k]) row.values.push_back(v);
-    for (const std::string& p : param_columns) row.values.push_back(params[k].count(p) ? params[k].at(p) : kNaN);
-    for (const StudyProtocol& p : study.protocols) {
-      std::vector<double> m(std::size(kMacro), kNaN);
-      m[0] = 0.0;
-      try {
-        const RunRecord rec = read_run_file(paths.run(k, p.label));
-        const std::string* test = rec.find_text("test");
-        if (test && *test == "brazilian") {
-          // no axial strain to extract from: the peak column holds its strength, σt,BTS
-          m[0] = 1.0;
-          m[5] = rec.meta_or_nan("sigma_t_bts");
-        } else {
-          const RunProperties props = extract(rec);
-          m = {1.0, props.E_prime, props.nu_prime, props.E, props.nu, props.peak_stress, props.strain_at_peak,
-               props.has_elastic_limit ? props.elastic_limit_stress : kNaN};
-        }
-      } catch (const std::exception& e) {
-        if (!o.quiet) std::cerr << "  " << sample_tag(k) << " " << p.label << ": no result: " << e.what() << "\n";
+  for (int k : mine)
+    for (int j = 0; j < study.seeds; ++j) {
+      SampleRow row;
+      row.sample = k, row.packing = j;
+      row.values = {static_cast<double>(k), static_cast<double>(j), static_cast<double>(study.specimen_seed_of(k, j))};
+      for (double v : plan[k]) row.values.push_back(v);
+      for (const std::string& p : param_columns) row.values.push_back(params[k].count(p) ? params[k].at(p) : kNaN);
+      for (const StudyProtocol& p : study.protocols) {
+        const auto m = run_result(paths.run(k, p.label, j), o.quiet ? "" : run_tag(k, j) + " " + p.label);
+        row.values.insert(row.values.end(), m.begin(), m.end());
       }
-      row.values.insert(row.values.end(), m.begin(), m.end());
+      rows.push_back(std::move(row));
     }
-    rows.push_back(std::move(row));
-  }
   return rows;
 }
 
@@ -220,6 +249,7 @@ std::vector<std::string> write_sweep_table(const SweepTable& table, const Study&
   rec.number["seed"] = static_cast<double>(study.seed);
   rec.set_meta("specimen_seed", static_cast<double>(study.specimen_seed));
   rec.set_meta("samples", study.samples);
+  rec.set_meta("seeds", study.seeds);
   rec.number["dim"] = study_dim(study, o);
   for (size_t c = 0; c < table.columns.size(); ++c) {
     rec.series_order.push_back(table.columns[c]);

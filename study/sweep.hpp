@@ -6,12 +6,15 @@
 // files that already exist and are complete are not run again, so a killed
 // sweep resumes where it stopped. The extracted macro properties of all
 // samples form one results table (CSV and HDF5), in sample order, whatever
-// the number of jobs or MPI ranks that produced it.
+// the number of jobs or MPI ranks that produced it: one row per sample and
+// packing (a study's `seeds`), with the packing's statistics beside the
+// macro properties of each protocol's run.
 #include <functional>
 #include <map>
 #include <string>
 #include <vector>
 
+#include "engine/laws/law_schema.hpp"
 #include "study/study_file.hpp"
 
 namespace demlab {
@@ -27,19 +30,22 @@ struct SweepOptions {
 };
 
 struct SampleRow {
-  int sample = 0;
-  std::vector<double> values;  // in the order of SweepTable::columns
+  int sample = 0, packing = 0;
+  std::vector<double> values;  // in the order of SweepTable::columns (sample, packing, specimen_seed, ...)
 };
 
 struct SweepTable {
   std::vector<std::string> columns;
-  std::vector<SampleRow> rows;  // sorted by sample
+  std::vector<SampleRow> rows;  // sorted by sample, then packing
 };
 
 struct SweepPaths {
   std::string material(int sample) const;
-  std::string run(int sample, const std::string& label) const;
-  std::string log(int sample, const std::string& label) const;
+  // Packing 0 keeps the name of a one-packing sweep (sNNNNN_label.h5), so
+  // raising a study's `seeds` reuses the runs it has; packing j > 0 is
+  // sNNNNN_pJ_label.h5.
+  std::string run(int sample, const std::string& label, int packing = 0) const;
+  std::string log(int sample, const std::string& label, int packing = 0) const;
   std::string out;
 };
 
@@ -51,5 +57,12 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
 std::vector<std::string> write_sweep_table(const SweepTable& table, const Study& study, const SweepOptions& options);
 
 SweepPaths sweep_paths(const Study& study, const SweepOptions& options);
+
+// The loading scale of a sample (the protocols' strength_scale): its tensile
+// strength over the material's, R_n/R_n by the law's tensile_strength role,
+// so that a sample with weaker or stronger bonds is loaded at its own
+// quasi-static velocity and recorded up to its own peak; 1 for a law
+// without that role.
+double sample_strength_scale(const LawSchema& law, const LawParams& base, const LawParams& sample);
 
 }  // namespace demlab

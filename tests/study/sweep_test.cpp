@@ -7,6 +7,8 @@
 //     uninterrupted sweep's byte for byte;
 //   - under `mpirun -n 2` (when built with MPI) the table equals the local
 //     --jobs 2 table byte for byte.
+//   - a finished sweep given `seeds = 2` runs the second packing only and
+//     keeps the first packing's rows.
 // The reference each time is an independent local sweep of the same study.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -46,9 +48,9 @@ std::string read_text(const fs::path& p) {
   return s.str();
 }
 
-fs::path write_study(const fs::path& dir) {
+fs::path write_study(const fs::path& dir, const std::string& extra = "") {
   const fs::path f = dir / "study.lua";
-  std::ofstream(f) << "return {\n"
+  std::ofstream(f) << "return {\n" << extra
                    << "  name = 'small',\n"
                    << "  protocols = { compression = '" << DEMLAB_SOURCE_DIR
                    << "/tests_lab/uniaxial_compression_2d.lua' },\n"
@@ -79,24 +81,72 @@ const std::string& reference_table() {
 
 using test::csv_rows;
 
+// The index of a column of a results table's header (fails the test when absent).
+std::ptrdiff_t column(const std::vector<std::string>& head, const std::string& name) {
+  const auto it = std::find(head.begin(), head.end(), name);
+  EXPECT_NE(it, head.end()) << name;
+  return it - head.begin();
+}
+
 TEST(Sweep, TableHasEverySampleWithAResult) {
   const auto rows = csv_rows(reference_table());
   ASSERT_EQ(rows.size(), kSamples + 1u);
   const auto& head = rows[0];
-  auto col = [&](const std::string& name) {
-    const auto it = std::find(head.begin(), head.end(), name);
-    EXPECT_NE(it, head.end()) << name;
-    return it - head.begin();
-  };
+  auto col = [&](const std::string& name) { return column(head, name); };
   const auto ok = col("compression.ok"), kt = col("kt_knc"), E = col("compression.E");
+  const auto seed = col("specimen_seed"), porosity = col("compression.porosity"), z = col("compression.coordination"),
+             bonds = col("compression.bond_coordination");
   for (int k = 1; k <= kSamples; ++k) {
     EXPECT_EQ(rows[k][0], std::to_string(k - 1));
+    EXPECT_EQ(rows[k][col("packing")], "0");
+    EXPECT_EQ(rows[k][seed], "3");  // specimen_seed defaults to the study's seed
     EXPECT_EQ(rows[k][ok], "1") << "sample " << k - 1;
     const double g = std::stod(rows[k][kt]);
     EXPECT_GE(g, 0.15);
     EXPECT_LE(g, 0.5);
     EXPECT_GT(std::stod(rows[k][E]), 0.0);
+    // a compacted disc packing: porosity about 0.1-0.2, 3-5 contacts and bonds per disc
+    EXPECT_GT(std::stod(rows[k][porosity]), 0.05);
+    EXPECT_LT(std::stod(rows[k][porosity]), 0.3);
+    EXPECT_GT(std::stod(rows[k][z]), 2.5);
+    EXPECT_GT(std::stod(rows[k][bonds]), 2.5);
+    // one packing for every sample: the samples differ by their material only
+    EXPECT_EQ(rows[k][porosity], rows[1][porosity]);
+    EXPECT_EQ(rows[k][bonds], rows[1][bonds]);
   }
+}
+
+// A finished one-packing sweep given `seeds = 2`: only the second packing's
+// runs are made, the first packing's rows are the reference's, and the
+// second packing is another specimen (seeded specimen_seed + 1), the same
+// for every sample.
+TEST(Sweep, SeedsAddPackingsToAFinishedSweep) {
+  const std::string reference = reference_table();
+  const fs::path dir = scratch("seeds");
+  fs::copy(fs::temp_directory_path() / ("demlab_sweep_" + std::to_string(::getpid())) / "reference" / "out", dir / "out",
+           fs::copy_options::recursive);
+  const auto [code, log] = shell(sweep_cmd(write_study(dir, "  seeds = 2,\n"), dir / "out", "--jobs 2 --no-report"));
+  ASSERT_EQ(code, 0) << log;
+  EXPECT_THAT(log, HasSubstr(std::to_string(kSamples) + " runs to do, " + std::to_string(kSamples) + " already complete"));
+  EXPECT_THAT(log, HasSubstr(std::to_string(kSamples) + " samples on 2 packings each"));
+  const auto ref = csv_rows(reference), rows = csv_rows(read_text(dir / "out" / "results.csv"));
+  ASSERT_EQ(rows.size(), 2 * kSamples + 1u);
+  ASSERT_EQ(rows[0], ref[0]);
+  const auto& head = rows[0];
+  const auto packing = column(head, "packing"), seed = column(head, "specimen_seed"),
+             porosity = column(head, "compression.porosity"), E = column(head, "compression.E");
+  for (int k = 0; k < kSamples; ++k) {
+    const auto& first = rows[1 + 2 * k];
+    const auto& second = rows[2 + 2 * k];
+    EXPECT_EQ(first, ref[1 + k]) << "sample " << k;
+    EXPECT_EQ(second[0], std::to_string(k));
+    EXPECT_EQ(second[packing], "1");
+    EXPECT_EQ(second[seed], "4");
+    EXPECT_NE(second[porosity], first[porosity]) << "sample " << k << ": the second packing is the first";
+    EXPECT_EQ(second[porosity], rows[2][porosity]);
+    EXPECT_NE(second[E], first[E]);
+  }
+  EXPECT_TRUE(fs::exists(dir / "out" / "runs" / "s00000_p1_compression.h5"));
 }
 
 // The runs folder's complete run files and their modification times.

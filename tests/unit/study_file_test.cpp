@@ -101,6 +101,23 @@ TEST_F(StudyFile, ProtocolOverridesSeedsAndEnvelopeReport) {
   EXPECT_EQ(v.report, StudyReport::relations);
 }
 
+TEST_F(StudyFile, SeedsGiveEverySampleTheSamePackings) {
+  const Study v = read_study_file(
+      write(R"(return { protocols = { c = "c.lua" }, vary = { kt_knc = {0.1, 1} }, samples = 4, seed = 2,
+                        specimen_seed = 10, seeds = 3 })"));
+  EXPECT_EQ(v.seeds, 3);
+  for (int k : {0, 3}) {
+    EXPECT_EQ(v.specimen_seed_of(k, 0), 10u);
+    EXPECT_EQ(v.specimen_seed_of(k, 2), 12u);
+  }
+  const std::string head = R"(return { protocols = { c = "c.lua" }, samples = 2, seed = 1, )";
+  EXPECT_EQ(read_study_file(write(head + "vary = { mu = {0, 1} } }")).seeds, 1);
+  EXPECT_THAT(error_of(head + "vary = { mu = {0, 1} }, seeds = 0 }"),
+              HasSubstr("field 'seeds' = 0, expected a whole number from 1 to 1000"));
+  EXPECT_THAT(error_of(head + "vary = { mu = {0, 1} }, seeds = 1.5 }"), HasSubstr("field 'seeds' = 1.5"));
+  EXPECT_THAT(error_of(head + "seeds = 3 }"), HasSubstr("field 'seeds' = 3 needs 'vary'"));
+}
+
 TEST_F(StudyFile, ProtocolOverrideMistakesAreNamed) {
   const std::string tail = R"(, samples = 1, seed = 1 })";
   EXPECT_THAT(error_of(R"(return { protocols = { p = { set = { n = 1 } } })" + tail), HasSubstr("field 'protocols'.p: no protocol file"));
