@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "engine/core/error.hpp"
+#include "engine/core/lock_file.hpp"
 
 namespace demlab {
 namespace {
@@ -47,43 +48,6 @@ class StopSignals {
  private:
   struct sigaction old_int_ {}, old_term_ {};
 };
-
-// The pid a lock file names, 0 when unreadable.
-long lock_holder(const std::string& path) {
-  std::ifstream in(path);
-  long pid = 0;
-  return in >> pid ? pid : 0;
-}
-
-// A process that exists and is not a zombie: a run killed with its sweep stays
-// a zombie until its new parent reaps it, which in a container may be never.
-bool alive(long pid) {
-  if (pid <= 0 || (::kill(static_cast<pid_t>(pid), 0) != 0 && errno != EPERM)) return false;
-  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
-  std::string line;
-  if (!std::getline(stat, line)) return true;  // no /proc: trust kill()
-  const std::size_t close = line.rfind(')');  // the state follows "pid (comm)"
-  const char state = close != std::string::npos && close + 2 < line.size() ? line[close + 2] : 'R';
-  return state != 'Z' && state != 'X';
-}
-
-// Takes the lock for this process (its pid written), unless a live process holds it: then its pid.
-long take_lock(const std::string& path) {
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
-    if (fd >= 0) {
-      const std::string pid = std::to_string(getpid()) + "\n";
-      [[maybe_unused]] const ssize_t n = write(fd, pid.data(), pid.size());
-      close(fd);
-      return 0;
-    }
-    if (errno != EEXIST) simulation_error("cannot create the lock file '", path, "': ", std::strerror(errno));
-    const long holder = lock_holder(path);
-    if (alive(holder) && holder != getpid()) return holder;
-    ::unlink(path.c_str());  // stale: its process is gone
-  }
-  simulation_error("cannot take the lock file '", path, "'");
-}
 
 // The lock names the child that writes, so an orphaned child still holds it.
 void hand_lock_to(const std::string& path, pid_t child) {
