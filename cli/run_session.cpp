@@ -263,12 +263,15 @@ void RunSession::set_up_checkpoint() {
 }
 
 // What a sandboxed protocol may read: its own folder, the protocol library,
-// the materials, the folder of a --material file the user named, the output folders.
+// the materials, the folder of a --material file the user named, the output
+// folders, and the packing cache the user named (--set packing_cache=DIR).
 void RunSession::set_up_sandbox() {
   auto folder_of = [](const std::string& p) { return fs::absolute(p).parent_path().string(); };
   ctx_.readable_dirs = {folder_of(r_.protocol), lua::library_dir(), lua::materials_dir(), folder_of(r_.out)};
   if (!r_.material.empty() && fs::is_regular_file(r_.material)) ctx_.readable_dirs.push_back(folder_of(r_.material));
   if (!r_.vtk.empty()) ctx_.readable_dirs.push_back(fs::absolute(r_.vtk).string());
+  if (auto it = ctx_.sets.find("packing_cache"); it != ctx_.sets.end() && !it->second.empty())
+    ctx_.readable_dirs.push_back(fs::absolute(it->second).string());
 }
 
 void RunSession::stamp_record() {

@@ -91,6 +91,8 @@ void add_methods(lua_State* L, std::span<const SimMethod> methods);
 std::span<const SimMethod> thermal_methods();
 // The probe methods (lua/bind_probes.cpp).
 std::span<const SimMethod> probe_methods();
+// The packing cache methods (lua/bind_packing.cpp).
+std::span<const SimMethod> packing_methods();
 
 // --- argument kinds of accessor() rows ---
 

@@ -780,6 +780,7 @@ void register_simulation(lua_State* L) {
   add_methods(L, kMethods);
   add_methods(L, thermal_methods());
   add_methods(L, probe_methods());
+  add_methods(L, packing_methods());
   lua_setfield(L, -2, "__index");
   lua_pushcfunction(L, gc);
   lua_setfield(L, -2, "__gc");

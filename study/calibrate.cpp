@@ -95,6 +95,9 @@ struct Runner {
         run = stem + "_" + name + ".h5";
         Job j;
         j.argv = {exe, "run", protocols[k], "--material", mat, "--seed", seed, "--out", run};
+        // every iteration tests another material on the same packings: compact each seed once
+        if (!o.set.count("packing_cache"))
+          j.argv.insert(j.argv.end(), {"--set", "packing_cache=" + (fs::path(dir) / "packings").string()});
         for (const auto& [k, v] : o.set) {
           j.argv.push_back("--set");
           j.argv.push_back(k + "=" + v);
@@ -107,16 +110,29 @@ struct Runner {
         what.push_back("seed " + seed + " " + name);
       }
     }
+    // Every seed's first test before any seed's second: the first makes the
+    // seed's packing, the others load it, and two tests running at once
+    // never compact the same seed.
+    std::vector<size_t> order;  // queue position -> index in jobs
+    for (size_t k = 0; k < tests.size(); ++k)
+      for (int s = 0; s < o.seeds; ++s) order.push_back(tests.size() * s + k);
+    std::vector<Job> queue;
+    for (size_t i : order) queue.push_back(jobs[i]);
     const auto start = std::chrono::steady_clock::now();
     int done = 0;
-    const auto results = run_jobs(jobs, std::max(1, o.jobs), [&](const JobResult& r) {
+    const auto queued = run_jobs(queue, std::max(1, o.jobs), [&](const JobResult& r) {
       ++done;
       if (o.quiet) return;
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       std::cerr << iteration_progress(done, static_cast<int>(jobs.size()),
-                                      what[r.index] + (r.exit_code == 0 ? "" : " FAILED"), r.seconds, elapsed)
+                                      what[order[r.index]] + (r.exit_code == 0 ? "" : " FAILED"), r.seconds, elapsed)
                 << "\n";
     });
+    std::vector<JobResult> results(jobs.size());
+    for (size_t q = 0; q < order.size(); ++q) {
+      results[order[q]] = queued[q];
+      results[order[q]].index = static_cast<int>(order[q]);
+    }
     for (int s = 0; s < o.seeds; ++s) collect(out[s], results, jobs, tests.size() * s, tests.size());
     return out;
   }

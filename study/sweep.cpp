@@ -178,6 +178,8 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
                     std::to_string(study.specimen_seed_of(k, j)), "--out", run};
         std::map<std::string, std::string> set = study.set;
         if (scale != 1.0 && !set.count("strength_scale")) set["strength_scale"] = fmt(scale);
+        // the samples differ in their material only: compact each packing once
+        if (!set.count("packing_cache")) set["packing_cache"] = (fs::path(paths.out) / "packings").string();
         for (const auto& [key, value] : p.set) set[key] = value;  // the protocol's own win
         for (const auto& [key, value] : set) {
           job.argv.push_back("--set");

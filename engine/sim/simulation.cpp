@@ -25,13 +25,18 @@ template <int D>
 Simulation<D>& Simulation<D>::operator=(Simulation&&) = default;
 
 template <int D>
-int Simulation<D>::add_law(const std::string& name, const LawParams& params) {
+LawSlot<D> Simulation<D>::make_slot(const std::string& name, const LawParams& params) const {
   LawSlot slot;
   slot.law = make_law<D>(name, params, thickness_);
   slot.contacts.stride = slot.law->history_size();
   slot.contacts.persistent = slot.law->persistent_slot();
   slot.wall_contacts.stride = slot.law->wall_history_size();
-  laws_.push_back(std::move(slot));
+  return slot;
+}
+
+template <int D>
+int Simulation<D>::add_law(const std::string& name, const LawParams& params) {
+  laws_.push_back(make_slot(name, params));
   return static_cast<int>(laws_.size()) - 1;
 }
 
@@ -56,6 +61,33 @@ int Simulation<D>::add_material(const Material& m) {
   interaction_[k][k] = law;
   dirty_ = true;
   return k;
+}
+
+template <int D>
+void Simulation<D>::replace_unused_material(int k, const Material& m) {
+  const int n = static_cast<int>(materials_.size());
+  if (k < 0 || k >= n) input_error("replace_unused_material: material index ", k, " out of range (", n, " materials)");
+  Material& old = materials_[k];
+  if (m.name != old.name || m.law != old.law)
+    input_error("replace_unused_material: material ", k, " is '", old.name, "' (law ", old.law, "), not '", m.name,
+                "' (law ", m.law, ")");
+  if (!(m.density > 0.0) || !std::isfinite(m.density))
+    input_error("material '", m.name, "': density = ", m.density, " kg/m³, expected a finite value > 0");
+  for (int i = 0; i < p_.size(); ++i)
+    if (p_.material[i] == k) input_error("replace_unused_material: particle ", i, " uses material '", m.name, "'");
+  // The law slot must be this material's alone (add_material gives each its own).
+  const int slot = material_law_[k];
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      if ((a != k || b != k) && interaction_[a][b] == slot)
+        input_error("replace_unused_material: the law of material '", m.name, "' is shared with another pair");
+  try {
+    laws_[slot] = make_slot(m.law, m.params);
+  } catch (const InputError& e) {
+    input_error("material '", m.name, "': ", e.what());
+  }
+  old = m;
+  dirty_ = true;
 }
 
 template <int D>

@@ -85,6 +85,11 @@ class Simulation {
   int add_material(const Material& m);
   int material_index(const std::string& name) const;  // -1 if unknown
   const std::vector<Material>& materials() const { return materials_; }
+  // Gives material k, which no particle uses yet, the density and parameters
+  // of m (same name and law): its law is made again, so the simulation steps
+  // as if k had been added with them (a packing prepared once and loaded for
+  // another parameter set, lua/bind_packing.cpp). InputError otherwise.
+  void replace_unused_material(int k, const Material& m);
   // A law for contacts between two different materials (same-material pairs use the material's own).
   void set_interaction(int mat_a, int mat_b, const std::string& law, const LawParams& params);
 
@@ -203,6 +208,8 @@ class Simulation {
   // with the thermal module on (not stored yet).
   void save_state(ByteWriter& w) const;
   void load_state(ByteReader& r);
+  // Takes other's whole state, keeping this simulation's threads.
+  void adopt_state(Simulation&& other);
   // The one member list behind both: each part's serialize in order
   // (engine/core/archive.hpp). digest() compares two states member by member.
   void serialize(Archive& ar);
@@ -220,6 +227,7 @@ class Simulation {
   void integrate(const LawTally& tally, bool instant);  // throws SimulationError at the first non-finite value
   void set_unbalanced_ratio(double mean_resultant);
   int pair_law(int i, int j) const;
+  LawSlot make_slot(const std::string& name, const LawParams& params) const;
   int add_law(const std::string& name, const LawParams& params);
   double critical_time_step_unchecked() const;
   void check_loaded(Archive& ar) const;  // indices in range after loading

@@ -170,6 +170,11 @@ void Simulation<D>::load_state(ByteReader& r) {
   ArchiveReader ar(r);
   s.serialize(ar);
   s.check_loaded(ar);
+  adopt_state(std::move(s));
+}
+
+template <int D>
+void Simulation<D>::adopt_state(Simulation&& s) {
   // The thread count stays this simulation's; the scratch, the caches and
   // the force schedule's index start afresh (rebuilt on use).
   std::swap(s.pool_, pool_);
@@ -192,6 +197,8 @@ template void Simulation<2>::save_state(ByteWriter&) const;
 template void Simulation<3>::save_state(ByteWriter&) const;
 template void Simulation<2>::load_state(ByteReader&);
 template void Simulation<3>::load_state(ByteReader&);
+template void Simulation<2>::adopt_state(Simulation<2>&&);
+template void Simulation<3>::adopt_state(Simulation<3>&&);
 template StateDigest Simulation<2>::digest() const;
 template StateDigest Simulation<3>::digest() const;
 

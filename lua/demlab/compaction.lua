@@ -72,19 +72,26 @@ function C.compact(spec, opts)
   local porosity = specimen.porosity(spec)
   local z = sim:coordination()
   local report = {
-    steps = taken, reason = reason, pressure = p1, final_pressure = p2, porosity = porosity,
-    porosity_dense = porosity_dense, coordination = z.mean, coordination_mechanical = z.mechanical,
+    steps = taken, steps_dense = n1, steps_easing = n2, reason = reason, pressure = p1, final_pressure = p2,
+    porosity = porosity, porosity_dense = porosity_dense, coordination = z.mean, coordination_mechanical = z.mechanical,
     rattlers = z.rattlers, unbalanced = sim:stats().unbalanced_ratio,
   }
-  util.say("compaction", "%s after %d + %d steps: porosity %.4f (%.4f at %s), coordination %.3f (%.3f without %d rattlers) at %s",
-    reason, n1, n2, porosity, porosity_dense, util.si(p1, "Pa"), z.mean, z.mechanical, z.rattlers, util.si(p2, "Pa"))
-  demlab.meta("porosity", porosity, "1")
-  demlab.meta("coordination", z.mean, "1")
-  demlab.meta("coordination_mechanical", z.mechanical, "1")
-  demlab.meta("compaction_pressure", p1, "Pa")
-  demlab.meta("compaction_final_pressure", p2, "Pa")
-  demlab.meta("compaction_steps", taken, "1")
+  C.record(report)
   return report
+end
+
+-- Prints and records a compaction report (also one loaded with a prepared
+-- packing, lab.prepare, so that the run file says the same either way).
+function C.record(r)
+  util.say("compaction", "%s after %d + %d steps: porosity %.4f (%.4f at %s), coordination %.3f (%.3f without %d rattlers) at %s",
+    r.reason, r.steps_dense, r.steps_easing, r.porosity, r.porosity_dense, util.si(r.pressure, "Pa"), r.coordination,
+    r.coordination_mechanical, r.rattlers, util.si(r.final_pressure, "Pa"))
+  demlab.meta("porosity", r.porosity, "1")
+  demlab.meta("coordination", r.coordination, "1")
+  demlab.meta("coordination_mechanical", r.coordination_mechanical, "1")
+  demlab.meta("compaction_pressure", r.pressure, "Pa")
+  demlab.meta("compaction_final_pressure", r.final_pressure, "Pa")
+  demlab.meta("compaction_steps", r.steps, "1")
 end
 
 return C

@@ -23,14 +23,20 @@ function Dm.dissipate(spec, opts)
   local taken, reason = sim:run_until{every = o.every, max_steps = o.max_steps,
     ke_ratio = o.ke_ratio, unbalanced = o.unbalanced}
   local st = sim:stats()
-  local report = {steps = taken, reason = reason, ke_ratio = st.ke_ratio, unbalanced = st.unbalanced_ratio}
-  util.say("dissipation", "%s after %d steps: E_kin/E_el = %.3g (< %.3g), unbalanced = %.3g (< %.3g)",
-    reason == "criteria" and "done" or "stopped at max_steps", taken, st.ke_ratio, o.ke_ratio,
-    st.unbalanced_ratio, o.unbalanced)
-  demlab.meta("dissipation_steps", taken)
-  demlab.meta("dissipation_ke_ratio", st.ke_ratio)
-  demlab.meta("dissipation_unbalanced", st.unbalanced_ratio)
+  local report = {steps = taken, reason = reason, ke_ratio = st.ke_ratio, unbalanced = st.unbalanced_ratio,
+    ke_limit = o.ke_ratio, unbalanced_limit = o.unbalanced}
+  Dm.record(report)
   return report
+end
+
+-- Prints and records a dissipation report (also one loaded with a prepared packing, lab.prepare).
+function Dm.record(r)
+  util.say("dissipation", "%s after %d steps: E_kin/E_el = %.3g (< %.3g), unbalanced = %.3g (< %.3g)",
+    r.reason == "criteria" and "done" or "stopped at max_steps", r.steps, r.ke_ratio, r.ke_limit,
+    r.unbalanced, r.unbalanced_limit)
+  demlab.meta("dissipation_steps", r.steps)
+  demlab.meta("dissipation_ke_ratio", r.ke_ratio)
+  demlab.meta("dissipation_unbalanced", r.unbalanced)
 end
 
 return Dm

@@ -51,17 +51,64 @@ function lab.parameters(overrides)
                             -- specimen weighs the material's density x its volume) or "micro" (per particle,
                             -- over a control volume); demlab.density, docs/protocol-library.md
     density_shell = 2.0,    -- micro: the control volume's reach beyond each particle [mean radii]
+    packing_cache = "",     -- a folder: the compacted, dissipated packing of this seed is loaded from it when it
+                            -- was made from the same inputs, else made and kept there ("": none; calibrate and
+                            -- sweep give their own; docs/protocol-library.md)
   }
   for k, v in pairs(overrides or {}) do p[k] = v end
   return p
+end
+
+-- What makes a packing besides the materials and the radii, which the
+-- engine checks itself (lua/bind_packing.cpp): the inputs of generate,
+-- compact and dissipate that are not their defaults.
+local function packing_key(P, spec)
+  return string.format("lab.prepare dim=%d n=%d r_mean=%.17g r_ratio=%.17g aspect=%.17g seed=%d sigma_t=%.17g "
+    .. "strength_scale=%.17g", P.dim, P.n, P.r_mean, P.r_ratio, P.aspect, spec.seed, spec.material.macro.sigma_t or 0,
+    P.strength_scale or 1)
+end
+
+-- Compaction and dissipation, or their result loaded from P.packing_cache:
+-- a calibration's iterations and a sweep's samples on one seed differ in
+-- the test material only, and compacting is most of a virtual test's time.
+-- A loaded packing steps on exactly as the one made here would, so the run
+-- file is the same either way but for the packing text saying which.
+local function packed(P, spec)
+  local cache = P.packing_cache or ""
+  if cache ~= "" then
+    local key = packing_key(P, spec)
+    local got, path, why = spec.sim:load_packing{dir = cache, key = key}
+    if got then
+      util.say("packing", "loaded %s", path)
+      local comp, diss = {}, {}
+      for k, v in pairs(got) do
+        local stage, name = k:match("^(%a+)%.(.+)$")
+        if stage == "compaction" then comp[name] = v elseif stage == "dissipation" then diss[name] = v end
+      end
+      compaction.record(comp)
+      dissipation.record(diss)
+      demlab.set_attr("packing", "loaded " .. path)
+      return comp, diss
+    end
+    util.say("packing", "%s: %s; making it", path, why)
+  end
+  local comp = compaction.compact(spec, {strength_scale = P.strength_scale})
+  local diss = dissipation.dissipate(spec)
+  if cache ~= "" then
+    local report = {}
+    for k, v in pairs(comp) do report["compaction." .. k] = v end
+    for k, v in pairs(diss) do report["dissipation." .. k] = v end
+    local path = spec.sim:save_packing{dir = cache, key = packing_key(P, spec), report = report}
+    demlab.set_attr("packing", "made " .. path)
+  end
+  return comp, diss
 end
 
 -- Specimen, compaction, dissipation and bonding. Returns the spec and the reports.
 function lab.prepare(P, mat)
   local spec = specimen.generate{dim = P.dim, material = mat, n = P.n, r_mean = P.r_mean, r_ratio = P.r_ratio,
     aspect = P.aspect, shape = P.shape, seed = demlab.seed()}
-  local comp = compaction.compact(spec, {strength_scale = P.strength_scale})
-  local diss = dissipation.dissipate(spec)
+  local comp, diss = packed(P, spec)
   local gap = bonding.bond(spec, {gap_t = P.gap_t, gap_c = P.gap_c, strict = P.gap_strict})
   -- a cylinder is cored from the bonded prism, as a core is drilled from cemented rock
   -- (cored unbonded, the frictionless packing would slump), then settled again
@@ -106,6 +153,7 @@ function lab.check(P)
   need(P.damping >= 0 and P.damping < 1, "damping", "a local damping coefficient in [0, 1)")
   need(P.qs_unbalanced > 0, "qs_unbalanced", "> 0")
   need(P.qs_tolerance > 0, "qs_tolerance", "> 0")
+  need(type(P.packing_cache) == "string", "packing_cache", "a folder name, or \"\" for none")
   need(density.known(P.particle_density), "particle_density", "'" .. table.concat(density.modes, "', '") .. "'")
   need(type(P.density_shell) == "number" and P.density_shell >= 0, "density_shell",
     "the control volume's reach beyond each particle >= 0 [mean radii]")

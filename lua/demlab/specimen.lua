@@ -100,8 +100,13 @@ function S.generate(opts)
     if p.soft and v then soft[p.name] = k_soft and p.soft * k_soft or v * o.soft_compaction end
   end
   -- Compaction makes no bonds, so a moment spring would only shorten its
-  -- time step and change the packing: the copy has none.
+  -- time step and change the packing: the copy has none. Nor do the bond
+  -- strengths act: the copy holds 1 for each, so that one packing file
+  -- (lab.prepare's packing_cache) serves every strength tried on the seed.
   if roles.moment_stiffness and micro[roles.moment_stiffness] then soft[roles.moment_stiffness] = 0 end
+  for _, role in ipairs{"tensile_strength", "shear_strength", "moment_strength"} do
+    if roles[role] and micro[roles[role]] then soft[roles[role]] = 1 end
+  end
   local mat_compaction = materials.add(sim, o.material, micro, o.material.name .. "#compaction", soft)
   sim:add_particles{positions = positions, radii = radii, material = mat_compaction}
 
