@@ -58,19 +58,22 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4)
 find_package(Threads REQUIRED)
 
-# Version and git revision, stored in every run file.
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE DEMLAB_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT DEMLAB_GIT_REVISION)
-  set(DEMLAB_GIT_REVISION "unknown")
-endif()
-configure_file(engine/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/engine/core/version.hpp @ONLY)
+# Version and git revision, stored in every run file: the header is written
+# when configuring and again at every build (cmake/version.cmake), so a binary
+# names the revision it was built at, not the one its folder was configured at.
+set(DEMLAB_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/engine/core/version.hpp)
+set(DEMLAB_VERSION_ARGS -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DIN=${CMAKE_SOURCE_DIR}/engine/core/version.hpp.in
+    -DOUT=${DEMLAB_VERSION_HEADER} -DPROJECT_VERSION=${PROJECT_VERSION})
+execute_process(COMMAND ${CMAKE_COMMAND} ${DEMLAB_VERSION_ARGS} -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake)
+add_custom_target(demlab_version COMMAND ${CMAKE_COMMAND} ${DEMLAB_VERSION_ARGS} -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake
+                  BYPRODUCTS ${DEMLAB_VERSION_HEADER} VERBATIM)
 
 # --- engine: particles, contacts, the law interface and registry, integration, walls, I/O ---
 # It knows no contact law: the built-in laws are their own library (below),
 # so the linker enforces engine <- laws.
 file(GLOB_RECURSE ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp)
 add_library(demlab_engine STATIC ${ENGINE_SOURCES})
+add_dependencies(demlab_engine demlab_version)  # every library links the engine, so all wait for the header
 # Probes must round exactly as the Lua arithmetic they replace: one operation at a time, no fused multiply-add.
 set_source_files_properties(engine/probes/probe_set.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(demlab_engine PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
