@@ -392,7 +392,9 @@ TEST(CalibrateSearch, BothTensileStrengthsTheDirectOneStepsRnTheOtherIsReported)
   EXPECT_FALSE(off.converged);
   EXPECT_NEAR(off.steps[1].params.at("rn") / 3e4, 1.0, 1e-9);  // still the direct one's step
   for (const TargetResult& r : off.targets) {
-    if (r.key == "sigma_t") EXPECT_TRUE(r.within);
+    if (r.key == "sigma_t") {
+      EXPECT_TRUE(r.within);
+    }
     if (r.key == "sigma_t_brazilian") {
       EXPECT_FALSE(r.within);
       EXPECT_NEAR(r.error, 1.2 / 1.5 - 1, 0.05 * 0.2);  // σt within 5 %: the ratio's error within 5 % of itself
