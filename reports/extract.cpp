@@ -76,6 +76,7 @@ RunProperties extract(const RunRecord& run, const ExtractOptions& opt) {
   p.params = run.params();
   p.meta = run.metas();
   p.mean_radius = p.meta.count("mean_radius") ? p.meta.at("mean_radius") : kNaN;
+  p.seed = run.number.count("seed") ? run.number.at("seed") : kNaN;
 
   const std::size_t rows = required(run, "time", static_cast<std::size_t>(-1)).size();
   const auto& eps = required(run, "strain_axial", rows);

@@ -58,6 +58,7 @@ struct RunProperties {
   std::map<std::string, double> params;  // param.<key> with the prefix dropped
   std::map<std::string, double> meta;    // meta.<key> with the prefix dropped
   double mean_radius = 0.0;              // meta.mean_radius [m], NaN when absent
+  double seed = 0.0;                     // the specimen's seed (root attribute "seed"), NaN when absent
 
   // Linear part: records [first, last) of the series.
   std::size_t window_first = 0, window_last = 0;

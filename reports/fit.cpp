@@ -418,4 +418,40 @@ double spearman_rho(const std::vector<double>& x, const std::vector<double>& y) 
   return sxy / std::sqrt(sxx * syy);
 }
 
+LocalFit fit_local_linear(const std::vector<std::vector<double>>& z, const std::vector<double>& y,
+                          const std::vector<double>& z0, const std::vector<double>& h) {
+  const std::size_t d = z0.size(), n = z.size();
+  if (h.size() != d) input_error("local fit: ", h.size(), " bandwidths for ", d, " coordinates, expected one each");
+  if (y.size() != n) input_error("local fit: ", n, " points but ", y.size(), " values, expected equal counts");
+  if (n < d + 2) input_error("local fit: ", n, " points, expected at least ", d + 2, " for ", d, " coordinate(s)");
+  for (std::size_t k = 0; k < d; ++k)
+    if (!(h[k] > 0) || !std::isfinite(h[k]) || !std::isfinite(z0[k]))
+      input_error("local fit: coordinate ", k, " has bandwidth ", h[k], " at ", z0[k], ", expected a finite point and h > 0");
+  Eigen::MatrixXd A(n, d + 1);
+  Eigen::VectorXd b(n), w(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (z[i].size() != d) input_error("local fit: point ", i, " has ", z[i].size(), " coordinates, expected ", d);
+    if (!std::isfinite(y[i])) input_error("local fit: point ", i, " has the value ", y[i], ", expected finite");
+    double q = 0.0;
+    for (std::size_t k = 0; k < d; ++k) {
+      if (!std::isfinite(z[i][k])) input_error("local fit: point ", i, " coordinate ", k, " is ", z[i][k], ", expected finite");
+      const double u = (z[i][k] - z0[k]) / h[k];
+      q += u * u;
+    }
+    w(i) = std::exp(-0.5 * q);
+    const double s = std::sqrt(w(i));
+    A(i, 0) = s;
+    for (std::size_t k = 0; k < d; ++k) A(i, k + 1) = s * (z[i][k] - z0[k]) / h[k];  // scaled: every column of order 1
+    b(i) = s * y[i];
+  }
+  const Eigen::VectorXd beta = A.colPivHouseholderQr().solve(b);
+  LocalFit out;
+  out.value = beta(0);
+  for (std::size_t k = 0; k < d; ++k) out.slope.push_back(beta(k + 1) / h[k]);
+  const double sw = w.sum(), sw2 = w.squaredNorm();
+  out.effective_n = sw2 > 0 ? sw * sw / sw2 : 0.0;
+  out.rmse = sw > 0 ? std::sqrt((A * beta - b).squaredNorm() / sw) : NAN;
+  return out;
+}
+
 }  // namespace demlab

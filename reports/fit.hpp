@@ -73,6 +73,25 @@ double r_squared(const std::vector<double>& y, const std::vector<double>& y_hat)
 // follow x. NaN for fewer than 3 points or a constant x or y.
 double spearman_rho(const std::vector<double>& x, const std::vector<double>& y);
 
+// Kernel-weighted local linear regression (LOESS of degree 1, Gaussian
+// kernel): a plane y ≈ β0 + β·(z − z0) fitted to the points z_i (rows of
+// `z`, one coordinate each) with weights w_i = exp(−½ Σ_k ((z_ik − z0_k)/h_k)²),
+// read at z0. It reads a set that varies several groups at once (a Latin
+// hypercube) at one point of its space — a one-factor study's conditions —
+// where no point need lie. effective_n = (Σw)²/Σw² counts the points that
+// carry the value; rmse is the weighted residual's root mean square.
+struct LocalFit {
+  double value = 0.0;          // β0: the fitted y at z0
+  std::vector<double> slope;   // β, one per coordinate
+  double effective_n = 0.0;
+  double rmse = 0.0;
+};
+// InputError when a row's length differs from z0's or h's, a value is not
+// finite, a bandwidth is not > 0, or there are fewer points than
+// coordinates + 2.
+LocalFit fit_local_linear(const std::vector<std::vector<double>>& z, const std::vector<double>& y,
+                          const std::vector<double>& z0, const std::vector<double>& h);
+
 // The usual model name for a summary file: "linear", "polynomial", ...
 const char* model_name(FitModel model);
 

@@ -28,7 +28,7 @@ struct PlotSeries {
   bool y2 = false;                 // against the right-hand axis
   // Further columns (3, 4, ...), each of x.size() values, for styles that
   // take them: `circles` (x y radius), `vectors` (x y dx dy).
-  std::vector<std::vector<double>> more;
+  std::vector<std::vector<double>> more = {};
 };
 
 struct Figure {

@@ -28,6 +28,9 @@ const std::vector<ReportInfo>& report_kinds() {
       {"envelope", "the strength envelope of one material (tests_lab/studies/envelope_*d.lua): sigma_1 at the peak and the "
        "residual against sigma_3 of uniaxial, confined and tensile runs; Mohr-Coulomb (c, phi) and Hoek-Brown (sigma_ci, m_i) "
        "fitted, with R^2", 1, &report::write_envelope_report},
+      {"seed", "a 2D relation atlas (a sweep's run files) against the monograph's micro-macro study: its figures 23-35, "
+       "38-41 and 42-55 redrawn with the seed's lines, and the seed's stated numbers beside demlab's, flagged beyond 10 %",
+       1, &report::write_seed_report},
   };
   return rows;
 }

@@ -22,16 +22,6 @@ const LawSchema* schema_of(const std::string& law) {
   return nullptr;
 }
 
-// The run's micro parameter of a role in its law's schema; NaN when the law
-// is not registered here or has no parameter of that role.
-double param(const RunProperties& r, ParamRole role) {
-  const LawSchema* schema = schema_of(r.law);
-  const ParamSpec* spec = schema ? schema->with_role(role) : nullptr;
-  if (!spec) return kNaN;
-  auto it = r.params.find(spec->name);
-  return it == r.params.end() ? kNaN : it->second;
-}
-
 // One data point of an analytic relation: a compression run, or a
 // compression/tension pair with the same micro parameters.
 struct Ctx {
@@ -159,7 +149,7 @@ const EqSpec kEquations[] = {
      [](const Ctx& k) { return (Sc(k) - St(k)) * sc(k) / Ec(k) * k.gt.kt_kn; }, "E_Kn_vs_KT_Kn.tension",
      [](const Ctx& k) { return k.gt.kt_kn; }},
     {"115", "K_T = E_c/((σc − σt) R/R_n · σc/E_t)  [N/m² in 2D; × R, N/m, in 3D]", true,
-     [](const Ctx& k) { return param(*k.c, ParamRole::shear_stiffness); },
+     [](const Ctx& k) { return micro_param(*k.c, ParamRole::shear_stiffness); },
      [](const Ctx& k) {
        const double scale = k.c->dim == 3 ? k.c->mean_radius : 1.0;
        return Ec(k) * scale / ((Sc(k) - St(k)) * sc(k) / Et(k));
@@ -225,6 +215,31 @@ std::string param_key(const RunProperties& r) {
   return key;
 }
 
+}  // namespace
+
+RunPairs pair_runs(const std::vector<const RunProperties*>& runs) {
+  std::map<std::string, std::vector<const RunProperties*>> tension_by_key;
+  for (const RunProperties* r : runs)
+    if (r->test == TestKind::tension) tension_by_key[param_key(*r)].push_back(r);
+  RunPairs out;
+  for (const RunProperties* r : runs) {
+    if (r->test != TestKind::compression) continue;
+    auto& list = tension_by_key[param_key(*r)];
+    if (list.empty()) {
+      ++out.unpaired_compression;
+      continue;
+    }
+    auto same_seed = std::find_if(list.begin(), list.end(), [&](const RunProperties* t) { return t->seed == r->seed; });
+    auto partner = same_seed != list.end() ? same_seed : list.begin();
+    out.pairs.emplace_back(r, *partner);
+    list.erase(partner);
+  }
+  for (const auto& [key, list] : tension_by_key) out.unpaired_tension += list.size();
+  return out;
+}
+
+namespace {
+
 void summarise_errors(AnalyticCheck& a) {
   double sum = 0, worst = 0;
   std::size_t n = 0;
@@ -244,6 +259,14 @@ void summarise_errors(AnalyticCheck& a) {
 
 }  // namespace
 
+double micro_param(const RunProperties& r, ParamRole role) {
+  const LawSchema* schema = schema_of(r.law);
+  const ParamSpec* spec = schema ? schema->with_role(role) : nullptr;
+  if (!spec) return kNaN;
+  auto it = r.params.find(spec->name);
+  return it == r.params.end() ? kNaN : it->second;
+}
+
 const char* flag_name(AnalyticFlag f) {
   switch (f) {
     case AnalyticFlag::ok: return "ok";
@@ -256,14 +279,14 @@ const char* flag_name(AnalyticFlag f) {
 RunGroups groups_of(const RunProperties& r) {
   RunGroups g;
   using R_ = ParamRole;
-  const double kn = param(r, r.test == TestKind::compression ? R_::normal_stiffness : R_::tension_stiffness);
-  const double R = r.mean_radius, rn = param(r, R_::tensile_strength);
+  const double kn = micro_param(r, r.test == TestKind::compression ? R_::normal_stiffness : R_::tension_stiffness);
+  const double R = r.mean_radius, rn = micro_param(r, R_::tensile_strength);
   g.stiffness = r.E / kn * (r.dim == 3 ? R : 1.0);
   g.strength = r.peak_stress * R / rn * (r.dim == 3 ? R : 1.0);
-  g.kt_kn = param(r, R_::shear_stiffness) / kn;
+  g.kt_kn = micro_param(r, R_::shear_stiffness) / kn;
   g.kn_r_rn = kn * R / rn;
-  g.rt_rn = param(r, R_::shear_strength) / rn;
-  g.knc_knt = param(r, R_::normal_stiffness) / param(r, R_::tension_stiffness);
+  g.rt_rn = micro_param(r, R_::shear_strength) / rn;
+  g.knc_knt = micro_param(r, R_::normal_stiffness) / micro_param(r, R_::tension_stiffness);
   return g;
 }
 
@@ -392,28 +415,24 @@ RelationStudy study_relations(const std::vector<RunProperties>& all) {
 
   // Compression/tension pairs with the same micro parameters.
   std::vector<Ctx> singles, pairs;
-  std::map<std::string, std::vector<const RunProperties*>> tension_by_key;
-  for (const RunProperties* r : runs)
-    if (r->test == TestKind::tension) tension_by_key[param_key(*r)].push_back(r);
-  std::size_t unpaired_c = 0;
   for (const RunProperties* r : runs) {
     if (r->test != TestKind::compression) continue;
     Ctx k;
     k.c = r;
     k.gc = groups_of(*r);
     singles.push_back(k);
-    auto& list = tension_by_key[param_key(*r)];
-    if (list.empty()) {
-      ++unpaired_c;
-      continue;
-    }
-    k.t = list.front();
-    list.erase(list.begin());
-    k.gt = groups_of(*k.t);
+  }
+  const RunPairs paired = pair_runs(runs);
+  for (const auto& [c, t] : paired.pairs) {
+    Ctx k;
+    k.c = c;
+    k.gc = groups_of(*c);
+    k.t = t;
+    k.gt = groups_of(*t);
     pairs.push_back(k);
   }
-  std::size_t unpaired_t = 0;
-  for (const auto& [key, list] : tension_by_key) unpaired_t += list.size();
+  const std::size_t unpaired_c = paired.unpaired_compression;
+  const std::size_t unpaired_t = paired.unpaired_tension;
   s.pairs = pairs.size();
   if (unpaired_c || unpaired_t)
     s.notes.push_back(cat(unpaired_c, " compression and ", unpaired_t,

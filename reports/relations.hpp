@@ -44,6 +44,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/laws/law_schema.hpp"
 #include "reports/extract.hpp"
 #include "reports/fit.hpp"
 
@@ -59,6 +60,10 @@ struct RunGroups {
   double knc_knt = 0.0;    // K_nc/K_nt
 };
 RunGroups groups_of(const RunProperties& run);
+
+// The run's micro parameter of a role in its law's schema (μ: ParamRole::friction);
+// NaN when the law is not registered here or has no parameter of that role.
+double micro_param(const RunProperties& run, ParamRole role);
 
 // Analytic values drawn beside a fitted relation, at the relation's x.
 struct Overlay {
@@ -131,6 +136,15 @@ struct RelationStudy {
   std::vector<GroupInfluence> influence;  // empty when fewer than 3 pairs or no group varies
   std::vector<std::string> notes;  // left-out runs (other dimension), unpaired runs
 };
+
+// Compression runs paired with tension runs of the same micro parameters
+// (param.*), a partner of the same specimen seed first (a sweep on several
+// packings per sample), else the next in input order.
+struct RunPairs {
+  std::vector<std::pair<const RunProperties*, const RunProperties*>> pairs;  // (compression, tension)
+  std::size_t unpaired_compression = 0, unpaired_tension = 0;
+};
+RunPairs pair_runs(const std::vector<const RunProperties*>& runs);
 
 // All runs must be of one dimension; runs of another dimension than the
 // first are left out with a note.

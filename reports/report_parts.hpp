@@ -86,5 +86,6 @@ ReportResult write_compare_report(const ReportRequest& request);
 ReportResult write_cutting_report(const ReportRequest& request);
 ReportResult write_brazilian_report(const ReportRequest& request);
 ReportResult write_envelope_report(const ReportRequest& request);
+ReportResult write_seed_report(const ReportRequest& request);
 
 }  // namespace demlab::report

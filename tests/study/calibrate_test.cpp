@@ -243,7 +243,9 @@ TEST(Calibrate, AFrictionAngleTargetAddsTheConfinedTest) {
   // The friction step between the iterations: more friction when phi was short of 45 degrees, less when beyond.
   const double phi0 = res.steps[0].measured.friction_angle;
   const double mu0 = res.steps[0].params.at("mu"), mu1 = res.steps[1].params.at("mu");
-  if (std::abs(phi0 - 45.0) > o.tol_phi) EXPECT_EQ(mu1 > mu0, phi0 < 45.0) << "phi " << phi0 << ", mu " << mu0 << " -> " << mu1;
+  if (std::abs(phi0 - 45.0) > o.tol_phi) {
+    EXPECT_EQ(mu1 > mu0, phi0 < 45.0) << "phi " << phi0 << ", mu " << mu0 << " -> " << mu1;
+  }
   std::vector<std::string> keys;
   for (const TargetResult& r : res.targets) keys.push_back(r.key);
   EXPECT_EQ(keys, (std::vector<std::string>{"E", "nu", "sigma_c", "sigma_t", "friction_angle"}));
