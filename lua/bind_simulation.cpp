@@ -273,7 +273,7 @@ template <int D>
 int wall(lua_State* L, Simulation<D>& s) {
   const int w = check_index(to_integer(L, 2, "wall: index"), static_cast<int>(s.walls().size()), "wall");
   const PlaneWall<D>& wall = s.walls()[w];
-  TableWriter(L, 8)
+  TableWriter(L, 9)
       .vec("point", wall.point)
       .vec("normal", wall.normal)
       .vec("velocity", wall.velocity)
@@ -281,7 +281,8 @@ int wall(lua_State* L, Simulation<D>& s) {
       .number("work", wall.work)
       .number("friction", wall.friction)
       .text("name", wall.name)
-      .integer("contacts", wall_contact_count(s, w));
+      .integer("contacts", wall_contact_count(s, w))
+      .number("contact_speed", wall_contact_speed(s, w));
   return 1;
 }
 

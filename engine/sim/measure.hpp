@@ -140,6 +140,29 @@ int wall_contact_count(Simulation<D>& sim, int w) {  // walls() has no const ove
   return n;
 }
 
+// Mean velocity along the wall's normal (away from the wall: positive) of the
+// particles touching wall w now; 0 when none does. A wall moving at this
+// speed keeps its contacts' overlaps as they are: the feed-forward of a
+// servo that must follow particles pushed out by breaking bonds.
+template <int D>
+double wall_contact_speed(Simulation<D>& sim, int w) {
+  const auto& p = sim.particles();
+  const PlaneWall<D>& wall = sim.walls()[w];
+  int n = 0;
+  double sum = 0.0;
+  for (int law = 0; law < sim.law_count(); ++law) {
+    const ContactList<WallPair>& c = sim.wall_contacts(law);
+    for (int k = 0; k < c.size(); ++k) {
+      if (c.pairs[k].wall != w) continue;
+      const int i = c.pairs[k].i;
+      if ((p.x[i] - wall.point).dot(wall.normal) - p.r[i] > 0.0) continue;
+      sum += p.v[i].dot(wall.normal);
+      ++n;
+    }
+  }
+  return n ? sum / n : 0.0;
+}
+
 // Extent of the given particles (all when members is empty), radii included.
 template <int D>
 void bounds(const Simulation<D>& sim, const std::vector<int>& members, typename Dim<D>::Vec& lo,

@@ -59,19 +59,23 @@ end
 -- push its particles out within a few steps, faster than the body-level
 -- servo, which waits a wave transit for the body to answer, can follow (the
 -- lateral stress then ran 1.5 % off σ3 at the median before the peak, and
--- its mean over a transit nearly as far: a lag, not wave noise). The walls'
--- own contacts answer a move at once, through their stiffness k N_c / A, so
--- the walls move at v = v_body + gain (p − σ) A / (k N_c Δt), the speed that
--- closes the fraction `gain` of the error through those contacts in one
--- step (PFC's servo). The body behind them is softer, so gain ≤ 1 never
--- overshoots; what it leaves, the body-level servo takes. area: the walls'
--- face. Returns σ.
+-- its mean over a transit nearly as far: a lag, not wave noise). The walls
+-- move with the particles touching them (the mean of their speed along the
+-- normal, sim:wall().contact_speed: their overlaps, and so their forces,
+-- stay as they are) plus gain (p − σ) A / (k N_c Δt), the speed that closes
+-- the fraction `gain` of the error through the walls' own contact stiffness
+-- k N_c / A in one step (PFC's servo). Following the contacts, not v_body,
+-- is what answers a burst in the step it starts: v_body alone left single
+-- readings 4 % off σ3 (2D, 400 discs). The body behind the contacts is
+-- softer, so gain ≤ 1 never overshoots. With no contact the walls move at
+-- v_body. area: the walls' face. Returns σ.
 function S.axis_contacts(spec, a, p, k, gain, v_body, v_max, area)
   local sim, dim = spec.sim, spec.dim
   local sigma = specimen.wall_stress(spec, a, area)
   local nc = math.max(sim:wall(spec.walls.lo[a]).contacts, sim:wall(spec.walls.hi[a]).contacts)
   local fast = nc == 0 and 0 or gain * (p - sigma) * area / (k * nc * sim:time_step())
-  local v = util.clamp(v_body + fast, -v_max, v_max)
+  local follow = 0.5 * (sim:wall(spec.walls.lo[a]).contact_speed + sim:wall(spec.walls.hi[a]).contact_speed)
+  local v = util.clamp((nc == 0 and v_body or follow) + fast, -v_max, v_max)
   sim:set_wall_velocity(spec.walls.lo[a], util.axis_vec(dim, a, v))
   sim:set_wall_velocity(spec.walls.hi[a], util.axis_vec(dim, a, -v))
   return sigma

@@ -5,10 +5,12 @@
 //     axial stresses are σ3 (the axial walls stay where the stage left them);
 //   - the servo holds σ3 within 1 % over the elastic part of the curve
 //     (10 %–50 % of the peak), within 0.5 % on the median of every row up to
-//     the peak and within 1 % on three quarters of them (bond-breaking bursts
-//     near the walls move it by more, for a reading: the confinement_error
-//     series says by how much; the body-level servo alone gave medians of
-//     0.54 % in 2D and 0.36 % in 3D and 39 % and 37.5 % of the rows over 1 %),
+//     the peak, and within 1 % on 85 % of them in 2D and on every row of the
+//     3D prism (a disc next to a wall of a 400-disc specimen carries a
+//     percent of σ3, so a bond breaking there moves a reading by about that:
+//     the confinement_error series says by how much). The body-level servo
+//     alone left 39 % (2D) and 37.5 % (3D) of the rows over 1 %, the contact
+//     servo at the body's speed 16 % and 3.3 %;
 //     and the mean lateral stress up to the peak is σ3 within 1 %;
 //   - confinement strengthens: σ1 at the peak exceeds the unconfined peak of
 //     the same material and seed by more than σ3 (any Mohr–Coulomb material
@@ -46,7 +48,8 @@ double median(std::vector<double> v) {
   return v.empty() ? NAN : v[v.size() / 2];
 }
 
-void check_confinement(const RunRecord& rec, double sigma3) {
+// within_1pc: the share of rows up to the peak whose confinement error stays within 1 %.
+void check_confinement(const RunRecord& rec, double sigma3, double within_1pc = 0.85) {
   ASSERT_TRUE(rec.complete());
   EXPECT_EQ(rec.number_attr("meta.confinement"), sigma3);
   const auto& sa = rec.column("stress_axial");
@@ -66,7 +69,7 @@ void check_confinement(const RunRecord& rec, double sigma3) {
   }
   EXPECT_LE(median(to_peak), 0.005);
   const auto over = std::count_if(to_peak.begin(), to_peak.end(), [](double e) { return e > 0.01; });
-  EXPECT_LE(over, 0.25 * to_peak.size()) << over << " of " << to_peak.size() << " rows up to the peak over 1 %";
+  EXPECT_LE(over, (1 - within_1pc) * to_peak.size()) << over << " of " << to_peak.size() << " rows up to the peak over 1 %";
   EXPECT_NEAR(lateral / sigma3, 1.0, 0.01);
 }
 
@@ -84,7 +87,7 @@ TEST(Triaxial2D, ServoHoldsSigma3AndConfinementStrengthens) {
 }
 
 TEST(Triaxial3D, FourServoWallsHoldSigma3) {
-  check_confinement(run("tests_lab/triaxial_3d.lua", "--set n=500 --set confinement=5e6", "triaxial"), 5e6);
+  check_confinement(run("tests_lab/triaxial_3d.lua", "--set n=500 --set confinement=5e6", "triaxial"), 5e6, 1.0);
 }
 
 TEST(Triaxial3D, AMembraneConfinesACylinderAndConfinementStrengthensIt) {

@@ -57,6 +57,25 @@ TEST(AccessorBindings, ResultsKeepTheirLuaTypes) {
   EXPECT_EQ(error_of(code), "no error");
 }
 
+// wall(w).contact_speed: the mean velocity along the wall's normal of the
+// particles touching it, by hand: two touch (normal speeds 1 and −3), one
+// within the contact search's reach does not and must not count.
+TEST(AccessorBindings, WallContactSpeedIsTheMeanNormalSpeedOfItsContacts) {
+  const std::string code =
+      "local s = demlab.simulation{dim = 2}\n"
+      "local md = demlab.material(); local m = s:add_material{name = 'rock', density = 2000, law = md.law, params = md.params}\n"
+      "s:add_particle({0, 0.99}, 1, m)\n"
+      "s:add_particle({3, 0.98}, 1, m)\n"
+      "s:add_particle({6, 1.02}, 1, m)\n"
+      "local w = s:add_wall{point = {0, 0}, normal = {0, 1}}\n"
+      "assert(s:wall(w).contact_speed == 0, 'no contact list yet: ' .. s:wall(w).contact_speed)\n"
+      "s:set_velocity({0}, {0.2, 1.0}); s:set_velocity({1}, {-0.1, -3.0}); s:set_velocity({2}, {0, 7})\n"
+      "s:rebuild_contacts()\n"
+      "assert(s:wall(w).contacts == 2, 'contacts ' .. s:wall(w).contacts)\n"
+      "assert(s:wall(w).contact_speed == -1.0, 'speed ' .. s:wall(w).contact_speed)\n";
+  EXPECT_EQ(error_of(code), "no error");
+}
+
 TEST(AccessorBindings, ArgumentErrorsNameMethodArgumentAndLine) {
   EXPECT_EQ(error_of(kSetUp + "s:set_skin('x')\n"), "test.lua:6: set_skin: c_tol: expected a number, got string");
   EXPECT_EQ(error_of(kSetUp + "s:set_gravity({0})\n"),
