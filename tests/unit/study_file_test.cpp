@@ -143,6 +143,21 @@ TEST(ShippedStudies, EnvelopeStudiesRead) {
   }
 }
 
+// The relation atlases (docs/seed-comparison.md) read: the seed's four groups
+// over its ranges, a Latin hypercube, three packings per sample.
+TEST(ShippedStudies, AtlasStudiesRead) {
+  for (const auto& [d, samples] : {std::pair<const char*, int>{"2d", 200}, {"3d", 100}}) {
+    const Study s = read_study_file(std::string(DEMLAB_SOURCE_DIR) + "/tests_lab/studies/atlas_" + d + ".lua");
+    EXPECT_EQ(s.samples, samples) << d;
+    EXPECT_EQ(s.seeds, 3) << d;
+    EXPECT_EQ(s.method, SamplingMethod::kLatinHypercube) << d;
+    std::vector<std::string> names;
+    for (const Factor& f : s.factors) names.push_back(f.name);
+    EXPECT_EQ(names, (std::vector<std::string>{"knc_r_rn", "kt_knc", "mu", "rt_rn"})) << d;
+    EXPECT_EQ(s.set.at("gap_strict"), "false") << d;
+  }
+}
+
 // The study sandbox (lua/sandbox.hpp, kStudyFileSandbox): every refused call
 // is named with the file and the line it stands on; the budget stops a
 // runaway loop and a huge string.
