@@ -10,6 +10,7 @@
 #include "cli/command_line.hpp"
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
+#include "cli/protocol_check.hpp"
 #include "engine/core/error.hpp"
 #include "study/study_file.hpp"
 #include "reports/report.hpp"
@@ -96,6 +97,24 @@ void study_report(const Study& study, const SweepOptions& o, const SweepTable& t
   }
 }
 
+// Before any run: every protocol knows the names the study sets, and runs in
+// the sweep's dimension — a 3D protocol in a 2D sweep reads the material's 3D
+// parameters, which the samples do not vary: every run would be the same
+// material under the plan's varied columns.
+void check_protocols(const Study& study, const SweepOptions& o) {
+  const int dim = sweep_dim(study, o);
+  for (const StudyProtocol& p : study.protocols) {
+    std::map<std::string, std::string> sets = study.set;
+    for (const auto& [key, value] : p.set) sets[key] = value;  // the protocol's own win, as in the runs
+    check_set_names(p.path, sets);
+    const double runs_in = declared_number(p.path, sets, "dim");
+    if ((runs_in == 2 || runs_in == 3) && runs_in != dim)
+      input_error("study file '", study.file, "': protocol '", p.label, "' (", p.path, ") runs in ", runs_in,
+                  "D but the sweep is ", dim, "D, so the samples' micro parameters would go to the material's ", dim,
+                  "D set, which it does not read; set dim = ", runs_in, " in the study's set or pass --dim ", runs_in);
+  }
+}
+
 int sweep(int argc, char** argv, int rank, int ranks) {
   std::string study_path;
   SweepOptions o;
@@ -130,6 +149,7 @@ int sweep(int argc, char** argv, int rank, int ranks) {
   o.quiet = o.quiet || rank != 0;
   Study study = read_study_file(study_path);
   for (const auto& [key, value] : sets) study.set[key] = value;
+  check_protocols(study, o);
   std::vector<std::string> columns;
   std::vector<SampleRow> mine = run_sweep_share(study, o, columns);
   SweepTable table = gather(columns, std::move(mine), ranks);

@@ -29,10 +29,9 @@ void stop_when_declared(lua_State* L, lua_Debug*) {
     luaL_error(L, "demlab: parameters checked");
 }
 
-}  // namespace
-
-void check_set_names(const std::string& protocol, const lua::RunContext& like) {
-  if (like.sets.empty()) return;
+// Runs the protocol in a fresh state of `like`'s settings until it has
+// declared its parameters; ran_to_end: it finished before the hook stopped it.
+lua::RunContext run_to_declaration(const std::string& protocol, const lua::RunContext& like, bool& ran_to_end) {
   lua::RunContext ctx;
   ctx.sets = like.sets;
   ctx.seed = like.seed;
@@ -40,20 +39,37 @@ void check_set_names(const std::string& protocol, const lua::RunContext& like) {
   ctx.protocol_path = like.protocol_path;
   ctx.sandboxed = like.sandboxed;
   ctx.readable_dirs = like.readable_dirs;
-  bool ran_to_end = false;
-  {
-    lua::LuaState state(&ctx);
-    watched = &ctx;
-    budget = kInstructionBudget;
-    lua_sethook(state.get(), stop_when_declared, LUA_MASKCOUNT, 1);  // replaces the interrupt hook: no signals yet
-    try {
-      state.run_file(protocol);
-      ran_to_end = true;
-    } catch (const std::exception&) {
-      // stopped by the hook, or an error the real run will report with its run file
-    }
-    watched = nullptr;
+  ran_to_end = false;
+  lua::LuaState state(&ctx);
+  watched = &ctx;
+  budget = kInstructionBudget;
+  lua_sethook(state.get(), stop_when_declared, LUA_MASKCOUNT, 1);  // replaces the interrupt hook: no signals yet
+  try {
+    state.run_file(protocol);
+    ran_to_end = true;
+  } catch (const std::exception&) {
+    // stopped by the hook, or an error the real run will report with its run file
   }
+  watched = nullptr;
+  return ctx;
+}
+
+lua::RunContext sandboxed_like(const std::string& protocol, const std::map<std::string, std::string>& sets) {
+  lua::RunContext like;
+  like.sets = sets;
+  like.protocol_path = protocol;
+  like.sandboxed = true;
+  like.readable_dirs = {std::filesystem::absolute(protocol).parent_path().string(), lua::library_dir(),
+                        lua::materials_dir()};
+  return like;
+}
+
+}  // namespace
+
+void check_set_names(const std::string& protocol, const lua::RunContext& like) {
+  if (like.sets.empty()) return;
+  bool ran_to_end = false;
+  const lua::RunContext ctx = run_to_declaration(protocol, like, ran_to_end);
   if (ctx.declared.empty() && !ran_to_end) return;  // stopped before the protocol declared anything: no verdict
   std::string list;
   for (const std::string& d : ctx.declared) list += (list.empty() ? "" : ", ") + d;
@@ -66,14 +82,15 @@ void check_set_names(const std::string& protocol, const lua::RunContext& like) {
   }
 }
 
+double declared_number(const std::string& protocol, const std::map<std::string, std::string>& sets,
+                       const std::string& name) {
+  bool ran_to_end = false;
+  const lua::RunContext ctx = run_to_declaration(protocol, sandboxed_like(protocol, sets), ran_to_end);
+  return ctx.record.meta_or_nan(name);
+}
+
 void check_set_names(const std::string& protocol, const std::map<std::string, std::string>& sets) {
-  lua::RunContext like;
-  like.sets = sets;
-  like.protocol_path = protocol;
-  like.sandboxed = true;
-  like.readable_dirs = {std::filesystem::absolute(protocol).parent_path().string(), lua::library_dir(),
-                        lua::materials_dir()};
-  check_set_names(protocol, like);
+  check_set_names(protocol, sandboxed_like(protocol, sets));
 }
 
 }  // namespace demlab::cli

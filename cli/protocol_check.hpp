@@ -19,5 +19,9 @@ namespace demlab::cli {
 void check_set_names(const std::string& protocol, const lua::RunContext& like);
 // The same for a child `demlab run PROTOCOL --set ...` (calibrate, sweep): sandboxed, default material.
 void check_set_names(const std::string& protocol, const std::map<std::string, std::string>& sets);
+// The number the protocol's demlab.params gives parameter `name` with `sets`
+// applied (e.g. its dim); NaN when it declares no such number before its work.
+double declared_number(const std::string& protocol, const std::map<std::string, std::string>& sets,
+                       const std::string& name);
 
 }  // namespace demlab::cli

@@ -36,15 +36,6 @@ std::string sample_tag(int k) {
 
 std::string run_tag(int k, int packing) { return sample_tag(k) + (packing > 0 ? "_p" + std::to_string(packing) : ""); }
 
-int study_dim(const Study& study, const SweepOptions& o) {
-  if (o.dim == 2 || o.dim == 3) return o.dim;
-  auto it = study.set.find("dim");
-  if (it == study.set.end()) return 2;
-  if (it->second == "2") return 2;
-  if (it->second == "3") return 3;
-  input_error("study file '", study.file, "': set.dim = ", it->second, ", expected 2 or 3");
-}
-
 bool run_is_complete(const std::string& path) {
   if (!fs::exists(path)) return false;
   try {
@@ -84,6 +75,15 @@ std::vector<double> run_result(const std::string& path, const std::string& tag) 
 
 }  // namespace
 
+int sweep_dim(const Study& study, const SweepOptions& o) {
+  if (o.dim == 2 || o.dim == 3) return o.dim;
+  auto it = study.set.find("dim");
+  if (it == study.set.end()) return 2;
+  if (it->second == "2") return 2;
+  if (it->second == "3") return 3;
+  input_error("study file '", study.file, "': set.dim = ", it->second, ", expected 2 or 3");
+}
+
 std::string SweepPaths::material(int k) const { return (fs::path(out) / "materials" / (sample_tag(k) + ".json")).string(); }
 std::string SweepPaths::run(int k, const std::string& label, int packing) const {
   return (fs::path(out) / "runs" / (run_tag(k, packing) + "_" + label + ".h5")).string();
@@ -106,7 +106,7 @@ SweepPaths sweep_paths(const Study& study, const SweepOptions& o) {
 
 std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o, std::vector<std::string>& columns) {
   if (o.ranks < 1 || o.rank < 0 || o.rank >= o.ranks) input_error("sweep: rank ", o.rank, " of ", o.ranks);
-  const int dim = study_dim(study, o);
+  const int dim = sweep_dim(study, o);
   const std::string& material = o.material.empty() ? study.material : o.material;
   const MaterialFile base = material.empty() ? default_material() : read_material_file(material);
   const LawSchema& law = law_schema(base.law);
@@ -252,7 +252,7 @@ std::vector<std::string> write_sweep_table(const SweepTable& table, const Study&
   rec.set_meta("specimen_seed", static_cast<double>(study.specimen_seed));
   rec.set_meta("samples", study.samples);
   rec.set_meta("seeds", study.seeds);
-  rec.number["dim"] = study_dim(study, o);
+  rec.number["dim"] = sweep_dim(study, o);
   for (size_t c = 0; c < table.columns.size(); ++c) {
     rec.series_order.push_back(table.columns[c]);
     auto& col = rec.series[table.columns[c]];

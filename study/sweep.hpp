@@ -49,6 +49,11 @@ struct SweepPaths {
   std::string out;
 };
 
+// The sweep's dimension: --dim, else the study's set.dim, else 2 (InputError
+// for another set.dim). The samples' micro parameters go to the material's
+// parameters of this dimension (params or params_3d).
+int sweep_dim(const Study& study, const SweepOptions& options);
+
 // Plans, writes the material files and runs this rank's share; returns the
 // rows of this rank's samples (extracted from their run files).
 std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& options, std::vector<std::string>& columns);

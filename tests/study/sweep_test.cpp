@@ -120,6 +120,28 @@ TEST(Sweep, TableHasEverySampleWithAResult) {
 // runs are made, the first packing's rows are the reference's, and the
 // second packing is another specimen (seeded specimen_seed + 1), the same
 // for every sample.
+// A 3D protocol in a sweep left at 2D would read the material's 3D
+// parameters, which the samples do not vary: eight identical runs under a
+// varied kt_knc column. Refused before any run, with the fix. A --set name
+// no protocol declares is refused the same way.
+TEST(Sweep, AProtocolOfAnotherDimensionIsRefusedBeforeAnyRun) {
+  const fs::path dir = scratch("dim");
+  const fs::path study = dir / "study.lua";
+  std::ofstream(study) << "return { name = 'd3', protocols = { compression = '" << DEMLAB_SOURCE_DIR
+                       << "/tests_lab/uniaxial_compression_3d.lua' },\n"
+                       << "  vary = { kt_knc = {0.1, 1.0} }, method = 'lhs', samples = 2, seed = 1 }\n";
+  const auto [code, log] = shell(sweep_cmd(study, dir / "out", "--jobs 1"));
+  EXPECT_EQ(code, 2) << log;
+  EXPECT_THAT(log, HasSubstr("protocol 'compression'"));
+  EXPECT_THAT(log, HasSubstr("runs in 3D but the sweep is 2D"));
+  EXPECT_THAT(log, HasSubstr("set dim = 3 in the study's set or pass --dim 3"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "runs")) << "refused before any work";
+
+  const auto [code2, log2] = shell(sweep_cmd(study, dir / "out2", "--dim 2 --set n=120 --set no_such=1"));
+  EXPECT_EQ(code2, 2) << log2;
+  EXPECT_THAT(log2, HasSubstr("no_such"));
+}
+
 TEST(Sweep, SeedsAddPackingsToAFinishedSweep) {
   const std::string reference = reference_table();
   const fs::path dir = scratch("seeds");

@@ -12,7 +12,7 @@
 return {
   name = "atlas_3d",
   protocols = { compression = "../uniaxial_compression_3d.lua", tension = "../uniaxial_tension_3d.lua" },
-  set = { gap_t = 4.07e-7, gap_strict = false },
+  set = { dim = 3, gap_t = 4.07e-7, gap_strict = false },  -- dim: the samples vary the material's 3D parameters
   vary = {
     kt_knc = {0.01, 4.0, log = true},
     rt_rn = {0.5, 20.0, log = true},
