@@ -102,12 +102,7 @@ ReportResult write_material_report(const ReportRequest& req) {
                   "); a set that varies micro parameters is a relations set (--kind relations)");
   }
   std::vector<const RunRecord*> used;
-  std::vector<RunProperties> props = extract_set(set, req.options.extract, res.skipped, &used);
-  if (props.empty()) {
-    std::string why;
-    for (const SkippedRun& s : res.skipped) why += "\n  " + s.path + ": " + s.reason;
-    input_error("no usable run among ", set.runs.size() + set.skipped.size(), " input(s):", why);
-  }
+  std::vector<RunProperties> props = extract_usable(set, req.options.extract, res.skipped, &used);
   sort_runs(props, used);
   res.runs_used = props.size();
   MaterialSummary m = summarise_material(props);
@@ -178,13 +173,8 @@ ReportResult write_material_report(const ReportRequest& req) {
               " | ", p.from, " |\n");
   }
   md += "\n";
-  if (!m.notes.empty()) {
-    md += "## Notes\n\n";
-    for (const std::string& n : m.notes) md += "- " + n + "\n";
-    md += "\n";
-  }
-  md += "## Figures\n\n";
-  for (const Figure& f : figures) md += md_figure(f.name + ".png", f.title);
+  md += md_notes(m.notes);
+  md += md_figures(figures);
   md += "## Runs\n\n" + md_runs_table(props) + "\n";
   md += "## Micro parameters (at the reference radius " + num(first.meta_or_nan("reference_radius"), 6) +
         " m)\n\n| parameter | value |\n|---|---|\n";

@@ -449,6 +449,19 @@ std::string md_figure(const std::string& png, const std::string& caption) {
          png.substr(0, png.size() - 4) + ".gp)\n\n";
 }
 
+std::string md_notes(const std::vector<std::string>& notes) {
+  if (notes.empty()) return "";
+  std::string md = "## Notes\n\n";
+  for (const std::string& n : notes) md += "- " + n + "\n";
+  return md + "\n";
+}
+
+std::string md_figures(const std::vector<Figure>& figures) {
+  std::string md = "## Figures\n\n";
+  for (const Figure& f : figures) md += md_figure(f.name + ".png", f.title);
+  return md;
+}
+
 std::vector<std::string> draw_all(const std::vector<Figure>& figures, const std::string& dir, const std::string& gnuplot) {
   std::vector<std::string> out;
   for (const Figure& f : figures) {
@@ -490,6 +503,17 @@ std::vector<RunProperties> extract_set(const RunSet& set, const ExtractOptions& 
     } catch (const InputError& e) {
       skipped.push_back({r.source, e.what()});
     }
+  }
+  return out;
+}
+
+std::vector<RunProperties> extract_usable(const RunSet& set, const ExtractOptions& opt, std::vector<SkippedRun>& skipped,
+                                          std::vector<const RunRecord*>* used) {
+  std::vector<RunProperties> out = extract_set(set, opt, skipped, used);
+  if (out.empty()) {
+    std::string why;
+    for (const SkippedRun& s : skipped) why += "\n  " + s.path + ": " + s.reason;
+    input_error("no usable run among ", set.runs.size() + set.skipped.size(), " input(s):", why);
   }
   return out;
 }

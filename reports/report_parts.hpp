@@ -64,6 +64,9 @@ std::string md_analytic_table(const std::vector<AnalyticCheck>& checks);
 std::string md_influence_table(const std::vector<GroupInfluence>& influence);
 std::string md_skipped(const std::vector<SkippedRun>& skipped);
 std::string md_figure(const std::string& png, const std::string& caption);
+// "## Notes" with one item per note ("" without notes); "## Figures" with every figure under its title.
+std::string md_notes(const std::vector<std::string>& notes);
+std::string md_figures(const std::vector<Figure>& figures);
 
 // Draws the figures into dir, returns the PNG paths.
 std::vector<std::string> draw_all(const std::vector<Figure>& figures, const std::string& dir, const std::string& gnuplot);
@@ -77,6 +80,10 @@ void finish_report(ReportResult& res, const std::string& out_dir, const nlohmann
 // Extracts every run of a set; a run that fails extraction is skipped with the reason.
 std::vector<RunProperties> extract_set(const RunSet& set, const ExtractOptions& opt, std::vector<SkippedRun>& skipped,
                                        std::vector<const RunRecord*>* used = nullptr);
+
+// extract_set, then InputError listing every skipped input with its reason when none is usable.
+std::vector<RunProperties> extract_usable(const RunSet& set, const ExtractOptions& opt, std::vector<SkippedRun>& skipped,
+                                          std::vector<const RunRecord*>* used = nullptr);
 
 // The plugins (rows of the table in reports/registry.cpp).
 ReportResult write_run_report(const ReportRequest& request);

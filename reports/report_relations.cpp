@@ -23,12 +23,7 @@ ReportResult write_relations_report(const ReportRequest& req) {
   ReportResult res;
   res.skipped = set.skipped;
   std::vector<const RunRecord*> used;
-  const std::vector<RunProperties> props = extract_set(set, req.options.extract, res.skipped, &used);
-  if (props.empty()) {
-    std::string why;
-    for (const SkippedRun& s : res.skipped) why += "\n  " + s.path + ": " + s.reason;
-    input_error("no usable run among ", set.runs.size() + set.skipped.size(), " input(s):", why);
-  }
+  const std::vector<RunProperties> props = extract_usable(set, req.options.extract, res.skipped, &used);
   res.runs_used = props.size();
   const RelationStudy study = study_relations(props);
   // A set of one material has no micro-macro relation to fit (the default kind gives it the material report).
@@ -96,13 +91,8 @@ ReportResult write_relations_report(const ReportRequest& req) {
               "also drawn against every output below.\n\n");
     md += md_influence_table(study.influence) + "\n";
   }
-  if (!study.notes.empty()) {
-    md += "## Notes\n\n";
-    for (const std::string& n : study.notes) md += "- " + n + "\n";
-    md += "\n";
-  }
-  md += "## Figures\n\n";
-  for (const Figure& f : figures) md += md_figure(f.name + ".png", f.title);
+  md += md_notes(study.notes);
+  md += md_figures(figures);
 
   finish_report(res, req.out_dir, j, md);
   return res;

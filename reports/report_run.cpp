@@ -78,11 +78,7 @@ ReportResult write_run_report(const ReportRequest& req) {
         num(p.stress_fit.r2, 6) + " |\n";
   md += "| ε_lat = b − ν' ε_ax | ν' = " + num(p.nu_prime) + " | b = " + num(p.lateral_fit.intercept, 6) + " | " +
         num(p.lateral_fit.r2, 6) + " |\n\n";
-  if (!p.notes.empty()) {
-    md += "## Notes\n\n";
-    for (const std::string& n : p.notes) md += "- " + n + "\n";
-    md += "\n";
-  }
+  md += md_notes(p.notes);
   md += "## Figures\n\n";
   for (const Figure& f : figures) md += md_figure(f.name + ".png", picture && f.name == picture->figure.name ? picture->caption : f.title);
   if (!picture) md += "No specimen picture: the run file holds no snapshot.\n\n";

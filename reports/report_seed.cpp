@@ -261,12 +261,7 @@ ReportResult write_seed_report(const ReportRequest& req) {
   const RunSet& set = req.sets.at(0);
   ReportResult res;
   res.skipped = set.skipped;
-  const std::vector<RunProperties> props = extract_set(set, req.options.extract, res.skipped);
-  if (props.empty()) {
-    std::string why;
-    for (const SkippedRun& s : res.skipped) why += "\n  " + s.path + ": " + s.reason;
-    input_error("no usable run among ", set.runs.size() + set.skipped.size(), " input(s):", why);
-  }
+  const std::vector<RunProperties> props = extract_usable(set, req.options.extract, res.skipped);
   res.runs_used = props.size();
   const SeedComparison cmp = compare_with_seed(props);
   if (cmp.compression_runs + cmp.tension_runs == 0)
@@ -305,13 +300,8 @@ ReportResult write_seed_report(const ReportRequest& req) {
   md += "## The seed's numbers beside demlab's\n\n" + md_seed_table(cmp) + "\n";
   md += "A row that differs is a finding to explain by experiment (another packing, specimen size or loading rate), "
         "not a test failure: docs/seed-comparison.md keeps the causes found so far.\n\n";
-  if (!cmp.notes.empty()) {
-    md += "## Notes\n\n";
-    for (const std::string& n : cmp.notes) md += "- " + n + "\n";
-    md += "\n";
-  }
-  md += "## Figures\n\n";
-  for (const Figure& f : figures) md += md_figure(f.name + ".png", f.title);
+  md += md_notes(cmp.notes);
+  md += md_figures(figures);
   finish_report(res, req.out_dir, j, md);
   return res;
 }

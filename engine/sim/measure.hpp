@@ -123,20 +123,26 @@ std::vector<PairGap> pair_gaps(const Simulation<D>& sim, bool bonded_only, doubl
   return out;
 }
 
-// Particles touching wall w now (gap <= 0), over all laws.
-template <int D>
-int wall_contact_count(Simulation<D>& sim, int w) {  // walls() has no const overload
+// Calls fn(i) for each particle touching wall w now (gap <= 0), over all laws.
+template <int D, class Fn>
+void for_each_touching(Simulation<D>& sim, int w, Fn fn) {  // walls() has no const overload
   const auto& p = sim.particles();
   const PlaneWall<D>& wall = sim.walls()[w];
-  int n = 0;
   for (int law = 0; law < sim.law_count(); ++law) {
     const ContactList<WallPair>& c = sim.wall_contacts(law);
     for (int k = 0; k < c.size(); ++k) {
       if (c.pairs[k].wall != w) continue;
       const int i = c.pairs[k].i;
-      if ((p.x[i] - wall.point).dot(wall.normal) - p.r[i] <= 0.0) ++n;
+      if ((p.x[i] - wall.point).dot(wall.normal) - p.r[i] <= 0.0) fn(i);
     }
   }
+}
+
+// Particles touching wall w now.
+template <int D>
+int wall_contact_count(Simulation<D>& sim, int w) {
+  int n = 0;
+  for_each_touching(sim, w, [&](int) { ++n; });
   return n;
 }
 
@@ -147,19 +153,10 @@ int wall_contact_count(Simulation<D>& sim, int w) {  // walls() has no const ove
 template <int D>
 double wall_contact_speed(Simulation<D>& sim, int w) {
   const auto& p = sim.particles();
-  const PlaneWall<D>& wall = sim.walls()[w];
+  const auto& normal = sim.walls()[w].normal;
   int n = 0;
   double sum = 0.0;
-  for (int law = 0; law < sim.law_count(); ++law) {
-    const ContactList<WallPair>& c = sim.wall_contacts(law);
-    for (int k = 0; k < c.size(); ++k) {
-      if (c.pairs[k].wall != w) continue;
-      const int i = c.pairs[k].i;
-      if ((p.x[i] - wall.point).dot(wall.normal) - p.r[i] > 0.0) continue;
-      sum += p.v[i].dot(wall.normal);
-      ++n;
-    }
-  }
+  for_each_touching(sim, w, [&](int i) { sum += p.v[i].dot(normal), ++n; });
   return n ? sum / n : 0.0;
 }
 
