@@ -31,6 +31,7 @@ double peak(const std::string& test, const std::string& material) {
                                      test + "_2d.lua --material " + material + " --seed 1 --out " + h5.string());
   EXPECT_EQ(rc, 0) << out;
   const RunRecord rec = read_run_file(h5.string());
+  fs::remove_all(dir);  // the folder is this process's (one test per process under ctest)
   const auto& s = rec.series.at("stress_axial");
   return test == "compression" ? -*std::min_element(s.begin(), s.end()) : *std::max_element(s.begin(), s.end());
 }
