@@ -65,23 +65,30 @@ SweepTable gather(const std::vector<std::string>& columns, std::vector<SampleRow
   return table;
 }
 
+// One report of `kind` over every run of the sweep, in <out>/report_<kind>.
+void report_over_all_runs(const Study& study, const SweepPaths& paths, const SweepTable& table, const std::string& kind) {
+  std::vector<std::string> runs;
+  for (const SampleRow& r : table.rows)
+    for (const StudyProtocol& p : study.protocols) runs.push_back(paths.run(r.sample, p.label, r.packing));
+  ReportRequest req;
+  req.out_dir = (std::filesystem::path(paths.out) / ("report_" + kind)).string();
+  req.sets.push_back(load_run_set(study.name, runs));
+  const ReportResult res = write_report(kind, std::move(req));
+  std::cerr << "sweep '" << study.name << "': " << kind << " report on " << res.runs_used << " runs (" << res.skipped.size()
+            << " left out)\n";
+  std::cout << res.index << "\n";
+}
+
 // The study's report: the relations (micro–macro relations fitted over the
 // samples) on every protocol's run files, one report per protocol in
-// <out>/report_<label>; or one envelope report over every run in <out>/report_envelope.
+// <out>/report_<label>, and with report = "seed" the seed comparison over
+// every run in <out>/report_seed; or one envelope report over every run in
+// <out>/report_envelope.
 void study_report(const Study& study, const SweepOptions& o, const SweepTable& table) {
   const SweepPaths paths = sweep_paths(study, o);
   if (o.no_report) return;
   if (study.report == StudyReport::envelope) {
-    std::vector<std::string> runs;
-    for (const SampleRow& r : table.rows)
-      for (const StudyProtocol& p : study.protocols) runs.push_back(paths.run(r.sample, p.label, r.packing));
-    ReportRequest req;
-    req.out_dir = (std::filesystem::path(paths.out) / "report_envelope").string();
-    req.sets.push_back(load_run_set(study.name, runs));
-    const ReportResult res = write_report("envelope", std::move(req));
-    std::cerr << "sweep '" << study.name << "': envelope report on " << res.runs_used << " runs (" << res.skipped.size()
-              << " left out)\n";
-    std::cout << res.index << "\n";
+    report_over_all_runs(study, paths, table, "envelope");
     return;
   }
   for (const StudyProtocol& p : study.protocols) {
@@ -95,6 +102,7 @@ void study_report(const Study& study, const SweepOptions& o, const SweepTable& t
               << " runs (" << res.skipped.size() << " left out)\n";
     std::cout << res.index << "\n";
   }
+  if (study.report == StudyReport::seed) report_over_all_runs(study, paths, table, "seed");
 }
 
 // Before any run: every protocol knows the names the study sets, and runs in
@@ -103,6 +111,10 @@ void study_report(const Study& study, const SweepOptions& o, const SweepTable& t
 // material under the plan's varied columns.
 void check_protocols(const Study& study, const SweepOptions& o) {
   const int dim = sweep_dim(study, o);
+  if (study.report == StudyReport::seed && dim != 2)
+    input_error("study file '", study.file, "': report = 'seed' compares a 2D atlas with the monograph's discs, but the "
+                "sweep is ", dim, "D; use report = 'relations' (give the 3D runs beside the 2D ones to "
+                "`demlab report --kind seed` for figures 38-41)");
   for (const StudyProtocol& p : study.protocols) {
     std::map<std::string, std::string> sets = study.set;
     for (const auto& [key, value] : p.set) sets[key] = value;  // the protocol's own win, as in the runs

@@ -177,7 +177,8 @@ Study read_study_file(const std::string& path) {
       const std::string r = string_at(L, -1, at);
       if (r == "relations") s.report = StudyReport::relations;
       else if (r == "envelope") s.report = StudyReport::envelope;
-      else input_error(at, " = '", r, "', expected 'relations' or 'envelope'");
+      else if (r == "seed") s.report = StudyReport::seed;
+      else input_error(at, " = '", r, "', expected 'relations', 'envelope' or 'seed'");
     } else if (key == "vary") {
       if (!lua_istable(L, -1)) input_error(at, " is a ", type_of(L, -1), ", expected {group = {lo, hi}, ...}");
       const int vt = lua_gettop(L);

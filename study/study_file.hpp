@@ -15,7 +15,7 @@
 //     seed      = 1,                                   -- sampling; the specimen seed is 'specimen_seed'
 //     specimen_seed = 1,                               -- optional, default: seed (one packing for all samples)
 //     seeds     = 3,                                   -- optional, default 1: packings per sample
-//     report    = "relations",                         -- optional: relations (one per protocol) | envelope
+//     report    = "relations",                         -- optional: relations (one per protocol) | envelope | seed
 //   }
 //
 // A protocol may carry --set overrides of its own, as {file, set = {...}}:
@@ -52,7 +52,8 @@ struct StudyProtocol {
 
 // The report a finished sweep writes: the micro–macro relations of each
 // protocol's runs, or one strength envelope over all runs.
-enum class StudyReport { relations, envelope };
+// seed: the relations reports and the seed comparison over every run (a 2D relation atlas).
+enum class StudyReport { relations, envelope, seed };
 
 struct Study {
   std::string file, name;

@@ -140,6 +140,16 @@ TEST(Sweep, AProtocolOfAnotherDimensionIsRefusedBeforeAnyRun) {
   const auto [code2, log2] = shell(sweep_cmd(study, dir / "out2", "--dim 2 --set n=120 --set no_such=1"));
   EXPECT_EQ(code2, 2) << log2;
   EXPECT_THAT(log2, HasSubstr("no_such"));
+
+  // The seed comparison is of 2D discs: a 3D study asking for it is refused before its runs, not after them.
+  const fs::path seed_study = dir / "seed3d.lua";
+  std::ofstream(seed_study) << "return { name = 'd3s', protocols = { compression = '" << DEMLAB_SOURCE_DIR
+                            << "/tests_lab/uniaxial_compression_3d.lua' }, set = { dim = 3 }, report = 'seed',\n"
+                            << "  vary = { kt_knc = {0.1, 1.0} }, method = 'lhs', samples = 2, seed = 1 }\n";
+  const auto [code3, log3] = shell(sweep_cmd(seed_study, dir / "out3", "--jobs 1"));
+  EXPECT_EQ(code3, 2) << log3;
+  EXPECT_THAT(log3, HasSubstr("report = 'seed' compares a 2D atlas"));
+  EXPECT_FALSE(fs::exists(dir / "out3" / "runs"));
 }
 
 TEST(Sweep, SeedsAddPackingsToAFinishedSweep) {

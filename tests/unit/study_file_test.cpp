@@ -127,7 +127,7 @@ TEST_F(StudyFile, ProtocolOverrideMistakesAreNamed) {
   EXPECT_THAT(error_of(R"(return { protocols = { p = { "missing.lua" } })" + tail), HasSubstr("missing.lua"));
   EXPECT_THAT(error_of(R"(return { protocols = { p = 3 })" + tail), HasSubstr("expected \"file.lua\" or {"));
   EXPECT_THAT(error_of(R"(return { protocols = { p = "c.lua" }, report = "envelop")" + tail),
-              HasSubstr("field 'report' = 'envelop', expected 'relations' or 'envelope'"));
+              HasSubstr("field 'report' = 'envelop', expected 'relations', 'envelope' or 'seed'"));
 }
 
 // The shipped envelope studies read, with their levels as ratios of σc.
@@ -156,6 +156,7 @@ TEST(ShippedStudies, AtlasStudiesRead) {
     EXPECT_EQ(names, (std::vector<std::string>{"knc_r_rn", "kt_knc", "mu", "rt_rn"})) << d;
     EXPECT_EQ(s.set.at("gap_strict"), "false") << d;
     if (std::string(d) == "3d") EXPECT_EQ(s.set.at("dim"), "3");  // else the sweep is refused: a 3D protocol in 2D
+    EXPECT_EQ(s.report, std::string(d) == "2d" ? StudyReport::seed : StudyReport::relations) << d;
   }
 }
 

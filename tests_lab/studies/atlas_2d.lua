@@ -24,4 +24,5 @@ return {
   seed = 2026,
   specimen_seed = 1,
   seeds = 3,
+  report = "seed",  -- the relations per protocol, and the seed comparison (docs/seed-comparison.md)
 }
