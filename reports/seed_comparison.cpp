@@ -82,35 +82,33 @@ LocalValue local_value(const std::vector<PairPoint>& pts, const SeedPoint& at, d
     return out;
   }
   const std::vector<double> z0 = Coords::of(at);
+  std::vector<std::vector<double>> all;  // every pair's coordinates, once
+  std::vector<double> lo(Coords::kCount, INFINITY), hi(Coords::kCount, -INFINITY);
+  for (const PairPoint& p : pts) {
+    all.push_back(Coords::of(p));
+    for (int k = 0; k < Coords::kCount; ++k) lo[k] = std::min(lo[k], all.back()[k]), hi[k] = std::max(hi[k], all.back()[k]);
+  }
   std::vector<int> varied;
   for (int k = 0; k < Coords::kCount; ++k) {
-    double lo = INFINITY, hi = -INFINITY;
-    for (const PairPoint& p : pts) lo = std::min(lo, Coords::of(p)[k]), hi = std::max(hi, Coords::of(p)[k]);
-    if (hi - lo <= 1e-9 * std::max(1.0, std::abs(hi))) {
-      out.held += cat(out.held.empty() ? "" : ", ", Coords::kName[k], " held at ", num3(k == 3 ? hi : std::exp(hi)));
+    if (hi[k] - lo[k] <= 1e-9 * std::max(1.0, std::abs(hi[k]))) {
+      out.held += cat(out.held.empty() ? "" : ", ", Coords::kName[k], " held at ", num3(k == 3 ? hi[k] : std::exp(hi[k])));
       continue;
     }
-    if (z0[k] < lo || z0[k] > hi) {
+    if (z0[k] < lo[k] || z0[k] > hi[k]) {
       auto v = [&](double x) { return num3(k == 3 ? x : std::exp(x)); };
-      out.why_not = cat("the seed's ", Coords::kName[k], " = ", v(z0[k]), " lies outside the set's ", v(lo), "–", v(hi));
+      out.why_not = cat("the seed's ", Coords::kName[k], " = ", v(z0[k]), " lies outside the set's ", v(lo[k]), "–", v(hi[k]));
       return out;
     }
     varied.push_back(k);
   }
   std::vector<std::vector<double>> z;
   std::vector<double> y, c0, h;
-  for (int k : varied) c0.push_back(z0[k]);
-  for (int k : varied) {
-    double lo = INFINITY, hi = -INFINITY;
-    for (const PairPoint& p : pts) lo = std::min(lo, Coords::of(p)[k]), hi = std::max(hi, Coords::of(p)[k]);
-    h.push_back(kBandwidthFraction * (hi - lo));
-  }
-  for (const PairPoint& p : pts) {
-    const std::vector<double> all = Coords::of(p);
+  for (int k : varied) c0.push_back(z0[k]), h.push_back(kBandwidthFraction * (hi[k] - lo[k]));
+  for (std::size_t i = 0; i < pts.size(); ++i) {
     std::vector<double> row;
-    for (int k : varied) row.push_back(all[k]);
+    for (int k : varied) row.push_back(all[i][k]);
     z.push_back(row);
-    y.push_back(output(p));
+    y.push_back(output(pts[i]));
   }
   const LocalFit f = fit_local_linear(z, y, c0, h);
   out.points = f.effective_n;
