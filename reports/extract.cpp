@@ -143,6 +143,8 @@ RunProperties extract(const RunRecord& run, const ExtractOptions& opt) {
     if (!p.has_elastic_limit) p.notes.push_back(cat("no significant bond failure (", threshold, " bonds) recorded: no elastic limit"));
   }
 
+  if (opt.strength_only) return p;
+
   // The linear part.
   const double lo = opt.window_lo * p.peak_stress, hi = opt.window_hi * p.peak_stress;
   std::size_t first = 0;

@@ -43,6 +43,9 @@ struct ExtractOptions {
   enum class Window { automatic, before_failure, stress } window = Window::automatic;
   std::size_t min_points = 5;  // a linear part has at least this many records
   double min_r2 = 0.9;         // below this the "linear part" is not linear
+  // The strength only: the peak and the elastic limit, no linear part (E', ν',
+  // E, ν stay 0) — for a run whose curve has none but whose peak counts.
+  bool strength_only = false;
 };
 
 struct LineFit {
@@ -91,7 +94,8 @@ struct RunProperties {
 // the run is incomplete, lacks one of the series time, strain_axial,
 // strain_lateral, stress_axial, has series of unequal length or non-finite
 // values in them, has no dim attribute (or one other than 2 or 3), or has no
-// linear part (too few records in the window, R² below min_r2, E' ≤ 0).
+// linear part (too few records in the window, R² below min_r2, E' ≤ 0;
+// not looked for with options.strength_only).
 RunProperties extract(const RunRecord& run, const ExtractOptions& options = {});
 
 struct ElasticConstants {

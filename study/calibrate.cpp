@@ -348,10 +348,10 @@ class Calibration {
     const RelationTable table = load_relation_table(table_path, material_.reference_radius, material_.law);
     const FirstGuess guess = demlab::first_guess(table, material_, p_);
     p_ = guess.params;
-    nu_search_.prior_slope = table.a[1];
-    ratio_search_.prior_slope = table.c[1];
+    nu_search_.prior_slope = guess.nu_slope;
+    if (std::isfinite(guess.ratio_slope)) ratio_search_.prior_slope = guess.ratio_slope;
     res_.first_guess = table_path;
-    say("first guess from the relation table " + table_path + " (" + std::to_string(table.rows) + " samples): K_T/K_nc = " +
+    say("first guess from the relation table " + table_path + " (" + table.size() + "): K_T/K_nc = " +
         fmt(guess.kt_knc) + (guess.clamped_kt ? " (at the table's edge)" : "") + ", R_T/R_n = " + fmt(guess.rt_rn) +
         (guess.clamped_rt ? " (at the table's edge)" : ""));
   }

@@ -161,6 +161,13 @@ Estimate estimate(const EstimateRequest& request) {
                          std::to_string(r.dim) + "d.csv was)");
   if (e.guess.clamped_kt) e.warnings.push_back(clamp_warnings_nu(e));
   if (e.guess.clamped_rt) e.warnings.push_back(clamp_warnings_ratio(e));
+  if (e.guess.clamped_mu)
+    e.warnings.push_back("mu = " + fmt(start.at("mu")) + " lies outside the relation table's mu (" + fmt(e.table.mu_lo, 3) +
+                         " to " + fmt(e.table.mu_hi, 3) + "): the relations were taken at its edge");
+  if (e.guess.clamped_rn)
+    e.warnings.push_back("sigma_t = " + fmt(r.sigma_t) + " Pa at this E needs K_nc R/R_n beyond the relation table's (" +
+                         fmt(std::exp(e.table.z_lo), 3) + " to " + fmt(std::exp(e.table.z_hi), 3) +
+                         "): R_n is taken at its edge, and sigma_t will miss");
   return e;
 }
 
@@ -194,7 +201,7 @@ MaterialFile estimated_material(const Estimate& e) {
   }
   std::ostringstream notes;
   notes << "NOT CALIBRATED: the estimate of demlab " << kVersion << " (" << kGitRevision << ") in " << r.dim
-        << "D from the relation table " << e.table.path << " (" << e.table.rows << " samples, " << e.model.name
+        << "D from the relation table " << e.table.path << " (" << e.table.size() << ", " << e.model.name
         << "): K_T/K_nc = " << fmt(e.guess.kt_knc) << (e.guess.clamped_kt ? " (clamped)" : "")
         << ", R_T/R_n = " << fmt(e.guess.rt_rn) << (e.guess.clamped_rt ? " (clamped)" : "") << other
         << "; demlab calibrate takes it from here";
@@ -212,7 +219,7 @@ std::string estimate_text(const Estimate& e) {
   if (e.strengths) o << ", sigma_c = " << fmt(r.sigma_c) << " Pa, sigma_t = " << fmt(r.sigma_t) << " Pa";
   o << " (" << r.dim << "D, contact law " << r.law << ", reference radius " << fmt(r.radius) << " m)\n";
   o << "model: " << e.model.name << " (" << e.model.reason << ")\n";
-  o << "relations: " << e.table.path << " (" << e.table.rows << " samples)\n";
+  o << "relations: " << e.table.path << " (" << e.table.size() << ")\n";
   o << "range of validity: K_T/K_nc " << fmt(std::exp(e.table.x_lo), 3) << " to " << fmt(std::exp(e.table.x_hi), 3)
     << " (nu " << fmt(g.nu_lo, 3) << " to " << fmt(g.nu_hi, 3) << " by the fitted relation), R_T/R_n "
     << fmt(std::exp(e.table.y_lo), 3) << " to " << fmt(std::exp(e.table.y_hi), 3);

@@ -2,20 +2,29 @@
 // The shipped relation table (materials/relations_2d.csv, a sweep's
 // results.csv) and the first guess `calibrate` draws from it.
 //
-// Over the table's rows with a compression and a tension result, four
-// least-squares relations in the groups x = ln(K_T/K_nc), y = ln(R_T/R_n):
-//   ν                  = a0 + a1 x                  (ν falls as K_T/K_nc rises, eq. 107)
-//   E / K_nc           = b0 + b1 x                  (eq. 95–97)
-//   ln(σc/σt)          = c0 + c1 y + c2 x           (the strength ratio, eq. 111–115)
-//   σt R / R_n         = d0 + d1 y + d2 x           (the strength scale)
-// inverted in that order for the targets: x from ν, K_nc from E, y from
-// σc/σt, R_n from σt. x and y are clamped to the range the table covers, so
-// the guess never extrapolates; K_nc/K_nt is kept from the material.
+// Over the table's rows with a compression result and a tension peak, four
+// least-squares relations in the groups x = ln(K_T/K_nc), y = ln(R_T/R_n),
+// z = ln(K_nc R/R_n) and μ:
+//   ν                  = P_a(x, μ)                  (ν falls as K_T/K_nc rises, eq. 107)
+//   E / K_nc           = P_b(x, μ)                  (eq. 95–97)
+//   ln(σc/σt)          = P_c(y, x, z, μ)            (the strength ratio, eq. 111–115)
+//   σt R / R_n         = P_d(y, x, z, μ)            (the strength scale)
+// each P a polynomial over the groups the rows vary (z and μ enter only
+// then). Its degree is 1 for a table of fewer than 100 rows (every table
+// but the atlas: the four relations are linear, ν = a0 + a1 x, ...); from
+// 100 rows it is the lowest of 1–3 within 2 % of the best 10-fold
+// cross-validated error, folds by sample, so that the curvature of ν and the
+// strengths over the atlas's decades (K_T/K_nc 0.01–4) is followed and
+// noise is not. The relations are inverted in that order for the targets:
+// x from ν, K_nc from E, then y and z together from σc/σt and σt (R_n sets
+// z and σt R/R_n at once). Every group is clamped to the range the table
+// covers, so the guess never extrapolates; K_nc/K_nt is kept from the material.
 //
 // A table of a sweep that also varied the law's strength extension (e.g.
-// materials/relations_moment_2d.csv over kr and mr) adds one term e_k ln(p_k)
+// materials/relations_moment_2d.csv over kr and mr) adds the groups ln(p_k)
 // per extension parameter p_k to each of the four relations; the guess is
-// then made at the extension values of the starting parameters.
+// then made at the extension values of the starting parameters, as it is
+// at the starting μ when the table varies μ.
 //
 // Without strength targets (σc or σt not given, `demlab estimate --E --nu`)
 // only the elastic half is inverted: K_nc, K_nt and K_T.
@@ -28,17 +37,38 @@
 
 namespace demlab {
 
+// The groups the relations are written in, in this order, then ln(p_k) per extension parameter.
+enum RelationGroup : int { kGroupX = 0, kGroupY = 1, kGroupZ = 2, kGroupMu = 3, kGroupExtension = 4 };
+
+// One fitted relation: Σ_k coef[k] Π_g group_g ^ powers[k][g].
+struct FittedRelation {
+  std::vector<std::vector<int>> powers;  // per term, the power of each group (RelationGroup order)
+  std::vector<double> coef;
+  int degree = 1;
+  double rms = NAN;     // residual over the rows
+  double cv_rms = NAN;  // its 10-fold cross-validated counterpart (NaN: the degree was not chosen by it)
+  double at(const std::vector<double>& groups) const;
+  double slope(const std::vector<double>& groups, int group) const;  // ∂/∂group
+  double operator[](size_t term) const { return coef[term]; }
+};
+
 struct RelationTable {
   std::string path;
-  int rows = 0;                      // rows used (both tests ok)
-  // Coefficients as above, each followed by one per extension parameter.
-  std::vector<double> a, b, c, d;
-  std::vector<std::string> extension;  // the extension parameters the table varies, in coefficient order
-  double x_lo, x_hi, y_lo, y_hi;       // ranges of x and y over the rows used
-  double ratio_max = 0.0;              // the largest σc/σt of the rows used
-  double reference_radius = 0.0;       // R of the table's material [m]
+  int rows = 0;     // rows used (a compression result and a tension peak)
+  int samples = 0;  // their distinct samples (a sweep's rows are samples × packings)
+  std::string size() const;  // "16 samples", or "200 samples × packings, 600 rows"
+  // ν, E/K_nc, ln(σc/σt), σt R/R_n as above. At degree 1 the terms are
+  // 1, x, (μ), ln p_k... for a and b and 1, y, x, (z), (μ), ln p_k... for c and d.
+  FittedRelation a, b, c, d;
+  std::vector<std::string> extension;  // the extension parameters the table varies, in group order
+  bool varies_z = false, varies_mu = false;
+  double x_lo, x_hi, y_lo, y_hi;        // ranges of x and y over the rows used
+  double z_lo = NAN, z_hi = NAN;        // of z, when the table varies it
+  double mu_lo = NAN, mu_hi = NAN;      // of μ, when the table varies it
+  double ratio_max = 0.0;               // the largest σc/σt of the rows used
+  double reference_radius = 0.0;        // R of the table's material [m]
   // The law's other parameters (not the five the relations are written in,
-  // nor a varied extension) the table holds at one value over the rows used,
+  // nor a varied group) the table holds at one value over the rows used,
   // e.g. mu = 0.5: the relations were measured there.
   LawParams fixed;
   double knc_knt = NAN;  // K_nc/K_nt when the rows hold it at one value, else NaN
@@ -46,7 +76,9 @@ struct RelationTable {
 
 // Reads and fits a results.csv of a sweep of `law`, whose columns bear the
 // law's names for the roles the relations are written in (normal, tension
-// and shear stiffness, tensile and shear strength); InputError naming the
+// and shear stiffness, tensile and shear strength). A row counts when its
+// compression has a result (compression.ok) and its tension a peak (a
+// tension run without a linear part still has one). InputError naming the
 // file for a missing file or column, a non-number, or fewer than 6 usable rows.
 RelationTable load_relation_table(const std::string& path, double reference_radius, const std::string& law);
 
@@ -54,11 +86,16 @@ struct FirstGuess {
   LawParams params;
   double kt_knc = 0.0, rt_rn = 0.0;             // rt_rn NaN: no strength targets, R_n and R_T left as in start
   bool clamped_kt = false, clamped_rt = false;  // a target asked for more than the table covers
+  bool clamped_mu = false;                      // the start's μ lies outside a table that varies it
+  bool clamped_rn = false;  // σt at this E needs a K_nc R/R_n beyond a table that varies it: R_n at its edge
   // What the fitted relations give at the guess (the target unless clamped)
-  // and their reach: ν at the ends of the table's K_T/K_nc range, σc/σt at
-  // the ends of its R_T/R_n range (at the guess's K_T/K_nc).
+  // and their reach: ν over the table's K_T/K_nc range, σc/σt over its
+  // R_T/R_n range (at the guess's K_T/K_nc and K_nc R/R_n).
   double nu_fit = 0.0, ratio_fit = 0.0;
   double nu_lo = 0.0, nu_hi = 0.0, ratio_lo = 0.0, ratio_hi = 0.0;
+  // The relations' local slopes there, dν/dln(K_T/K_nc) and
+  // dln(σc/σt)/dln(R_T/R_n) (calibrate's secant steps start from them).
+  double nu_slope = NAN, ratio_slope = NAN;
 };
 
 // The first guess for the material's targets, from `start`'s other

@@ -49,24 +49,39 @@ bool run_is_complete(const std::string& path) {
 std::string fmt(double v, int digits = 17) { return format_g(v, digits); }
 
 // A run's columns: kMacro (ok = 0 and NaN without a result), then kPacking.
+// A run whose curve has no linear part keeps ok = 0 but its peak, strain at
+// the peak and elastic limit: its strength is measured all the same.
 // `tag` names the run in the message when it has no result ("": quiet).
 std::vector<double> run_result(const std::string& path, const std::string& tag) {
   std::vector<double> m(std::size(kMacro) + std::size(kPacking), kNaN);
   m[0] = 0.0;
+  auto strengths = [&m](const RunProperties& props) {
+    m[5] = props.peak_stress, m[6] = props.strain_at_peak;
+    m[7] = props.has_elastic_limit ? props.elastic_limit_stress : kNaN;
+  };
   try {
     const RunRecord rec = read_run_file(path);
+    for (size_t i = 0; i < std::size(kPacking); ++i) m[std::size(kMacro) + i] = rec.meta_or_nan(kPacking[i]);
     const std::string* test = rec.find_text("test");
     if (test && *test == "brazilian") {
       // no axial strain to extract from: the peak column holds its strength, σt,BTS
       m[0] = 1.0;
       m[5] = rec.meta_or_nan("sigma_t_bts");
-    } else {
-      const RunProperties props = extract(rec);
-      const double macro[] = {1.0, props.E_prime, props.nu_prime, props.E, props.nu, props.peak_stress,
-                              props.strain_at_peak, props.has_elastic_limit ? props.elastic_limit_stress : kNaN};
-      std::copy(std::begin(macro), std::end(macro), m.begin());
+      return m;
     }
-    for (size_t i = 0; i < std::size(kPacking); ++i) m[std::size(kMacro) + i] = rec.meta_or_nan(kPacking[i]);
+    try {
+      const RunProperties props = extract(rec);
+      m[0] = 1.0, m[1] = props.E_prime, m[2] = props.nu_prime, m[3] = props.E, m[4] = props.nu;
+      strengths(props);
+    } catch (const std::exception& e) {
+      if (!tag.empty()) std::cerr << "  " << tag << ": no result: " << e.what() << "\n";
+      ExtractOptions peak_only;
+      peak_only.strength_only = true;
+      try {
+        strengths(extract(rec, peak_only));
+      } catch (const std::exception&) {  // no peak either: the row stays NaN
+      }
+    }
   } catch (const std::exception& e) {
     if (!tag.empty()) std::cerr << "  " << tag << ": no result: " << e.what() << "\n";
   }

@@ -159,5 +159,27 @@ TEST(Extract, BadRunsAreClearInputErrors) {
   expect_message(make_synthetic_run(early), "no linear part before the first significant bond failure", opt);
 }
 
+// A curve with no linear part (noise below the peak) still has its peak: the
+// strength alone is extracted on request, the largest |σ| of the records.
+TEST(Extract, StrengthOnlyKeepsThePeakOfACurveWithNoLinearPart) {
+  SyntheticCurve c;
+  c.test = "tension";
+  RunRecord r = make_synthetic_run(c);
+  auto& sig = r.series["stress_axial"];
+  const std::size_t peak_at = sig.size() / 2;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> noise(1e6, 2e6);
+  for (double& v : sig) v = noise(rng);
+  sig[peak_at] = 7.5e6;
+  EXPECT_THROW(extract(r), InputError);
+  ExtractOptions opt;
+  opt.strength_only = true;
+  const RunProperties p = extract(r, opt);
+  EXPECT_EQ(p.peak_stress, 7.5e6);
+  EXPECT_EQ(p.peak_index, peak_at);
+  EXPECT_EQ(p.strain_at_peak, r.series["strain_axial"][peak_at]);
+  EXPECT_EQ(p.E_prime, 0.0);  // not looked for
+}
+
 }  // namespace
 }  // namespace demlab

@@ -138,6 +138,102 @@ TEST(RelationTable, ASweepOverTheExtensionFitsItsTerms) {
   EXPECT_NEAR(t.ratio_max, ratio_max, 1e-9 * ratio_max);
 }
 
+// An atlas-sized table (50 samples × 3 packings) over x, y, z = ln(K_nc R/R_n)
+// and μ, written from exact polynomials of known degree: from 100 rows each
+// relation takes the lowest degree that fits (cross-validated), the groups z
+// and μ enter because the rows vary them, and the first guess inverts all of
+// them together to the parameters that made a target by hand.
+//   ν        = 0.2 − 0.06 x − 0.005 x² − 0.001 x³ − 0.03 μ   (falls over the whole x range)
+//   E/K_nc   = 0.6 + 0.12 x + 0.01 x² + 0.05 μ
+//   ln(σc/σt) = 1 + 0.3 y − 0.04 y² − 0.05 x + 0.02 z + 0.1 μ
+//   σt R/R_n = 0.3 + 0.02 y + 0.01 x − 0.015 z + 0.001 z²
+double nu3(double x, double mu) { return 0.2 - 0.06 * x - 0.005 * x * x - 0.001 * x * x * x - 0.03 * mu; }
+double ek3(double x, double mu) { return 0.6 + 0.12 * x + 0.01 * x * x + 0.05 * mu; }
+double lr3(double x, double y, double z, double mu) { return 1.0 + 0.3 * y - 0.04 * y * y - 0.05 * x + 0.02 * z + 0.1 * mu; }
+double s3(double x, double y, double z) { return 0.3 + 0.02 * y + 0.01 * x - 0.015 * z + 0.001 * z * z; }
+
+// The k-th point of a low-discrepancy sequence in base b, in [0, 1).
+double radical_inverse(int k, int b) {
+  double f = 1.0, v = 0.0;
+  for (; k > 0; k /= b) f /= b, v += f * (k % b);
+  return v;
+}
+
+fs::path write_atlas(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("demlab_reltab_" + std::to_string(::getpid()) + "_" + name + ".csv");
+  std::ofstream f(p);
+  f.precision(17);
+  f << "sample,packing,knc,knt,kt,rn,rt,mu,compression.ok,compression.E,compression.nu,compression.peak,tension.ok,"
+       "tension.peak\n";
+  for (int k = 0; k < 50; ++k) {
+    const double x = std::log(0.01) + std::log(400.0) * radical_inverse(k + 1, 2);
+    const double y = std::log(0.5) + std::log(40.0) * radical_inverse(k + 1, 3);
+    const double z = std::log(1e2) + std::log(1e3) * radical_inverse(k + 1, 5);
+    const double mu = 0.2 + 0.8 * radical_inverse(k + 1, 7);
+    for (int j = 0; j < 3; ++j) {
+      const double knc = 1e10 * (1 + j), rn = knc * R * std::exp(-z);
+      const double st = s3(x, y, z) * rn / R, sc = st * std::exp(lr3(x, y, z, mu));
+      // tension.ok = 0 on one packing: a tension curve without a linear part still has its peak
+      f << k << "," << j << "," << knc << "," << knc << "," << std::exp(x) * knc << "," << rn << "," << std::exp(y) * rn
+        << "," << mu << ",1," << ek3(x, mu) * knc << "," << nu3(x, mu) << "," << -sc << "," << (j != 1) << "," << st << "\n";
+    }
+  }
+  return p;
+}
+
+TEST(RelationTable, AnAtlasFitsItsCurvatureAndEveryGroup) {
+  const RelationTable t = load_relation_table(write_atlas("atlas").string(), R, "cimne_bonded");
+  EXPECT_EQ(t.rows, 150);
+  EXPECT_EQ(t.samples, 50);
+  EXPECT_EQ(t.size(), "50 samples × packings, 150 rows");
+  EXPECT_TRUE(t.varies_z);
+  EXPECT_TRUE(t.varies_mu);
+  EXPECT_FALSE(t.fixed.count("mu"));
+  EXPECT_EQ(t.a.degree, 3);
+  EXPECT_EQ(t.b.degree, 2);
+  EXPECT_EQ(t.c.degree, 2);
+  EXPECT_EQ(t.d.degree, 2);
+  const std::vector<double> g{-1.3, 0.7, 6.1, 0.45};
+  EXPECT_NEAR(t.a.at(g), nu3(-1.3, 0.45), 1e-9);
+  EXPECT_NEAR(t.b.at(g), ek3(-1.3, 0.45), 1e-9);
+  EXPECT_NEAR(t.c.at(g), lr3(-1.3, 0.7, 6.1, 0.45), 1e-9);
+  EXPECT_NEAR(t.d.at(g), s3(-1.3, 0.7, 6.1), 1e-9);
+  // dν/dx = −0.06 − 0.01 x − 0.003 x², by hand.
+  EXPECT_NEAR(t.a.slope(g, kGroupX), -0.06 + 0.013 - 0.003 * 1.69, 1e-8);
+
+  // Targets made by hand at x = −2, y = 1.2, z = 8, μ = 0.6 with K_nc = 2e10.
+  const double x = -2.0, y = 1.2, z = 8.0, mu = 0.6, knc = 2e10, rn = knc * R * std::exp(-z);
+  MaterialFile m;
+  m.law = "cimne_bonded";
+  m.reference_radius = R;
+  m.macro.nu = nu3(x, mu);
+  m.macro.E = ek3(x, mu) * knc;
+  m.macro.sigma_t = s3(x, y, z) * rn / R;
+  m.macro.sigma_c = m.macro.sigma_t * std::exp(lr3(x, y, z, mu));
+  const FirstGuess gs = first_guess(t, m, {{"knc", 1.0}, {"knt", 1.0}, {"mu", mu}});
+  EXPECT_NEAR(gs.kt_knc, std::exp(x), 1e-9);
+  EXPECT_NEAR(gs.rt_rn, std::exp(y), 1e-8);
+  EXPECT_NEAR(gs.params.at("knc"), knc, 1e-8 * knc);
+  EXPECT_NEAR(gs.params.at("rn"), rn, 1e-7 * rn);
+  EXPECT_NEAR(gs.params.at("rt"), std::exp(y) * rn, 1e-7 * rn * std::exp(y));
+  EXPECT_EQ(gs.params.at("mu"), mu);
+  EXPECT_FALSE(gs.clamped_kt || gs.clamped_rt || gs.clamped_mu || gs.clamped_rn);
+  EXPECT_NEAR(gs.ratio_slope, 0.3 - 0.08 * y, 1e-8);
+  // ν over the table's x range, at μ = 0.6: the cubic falls throughout, so its ends.
+  EXPECT_NEAR(gs.nu_hi, nu3(t.x_lo, mu), 1e-9);
+  EXPECT_NEAR(gs.nu_lo, nu3(t.x_hi, mu), 1e-9);
+
+  // μ beyond the table's: the relations are taken at its edge, and said so.
+  const FirstGuess high = first_guess(t, m, {{"knc", 1.0}, {"knt", 1.0}, {"mu", 1.5}});
+  EXPECT_TRUE(high.clamped_mu);
+  EXPECT_EQ(high.params.at("mu"), 1.5);  // the material's own μ is kept
+  // σt a hundred times lower at the same E needs K_nc R/R_n beyond the table's 1e5: R_n at that edge.
+  m.macro.sigma_t /= 100, m.macro.sigma_c /= 100;
+  const FirstGuess weak = first_guess(t, m, {{"knc", 1.0}, {"knt", 1.0}, {"mu", mu}});
+  EXPECT_TRUE(weak.clamped_rn);
+  EXPECT_NEAR(weak.params.at("rn"), knc * R * std::exp(-t.z_hi), 1e-9 * rn);
+}
+
 TEST(RelationTable, BadTablesAreNamed) {
   EXPECT_THAT([] { load_relation_table("/nonexistent/rel.csv", R, "cimne_bonded"); },
               ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("/nonexistent/rel.csv")));
