@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "engine/core/error.hpp"
 #include "study/study_file.hpp"
@@ -158,6 +159,28 @@ TEST(ShippedStudies, AtlasStudiesRead) {
     if (std::string(d) == "3d") EXPECT_EQ(s.set.at("dim"), "3");  // else the sweep is refused: a 3D protocol in 2D
     EXPECT_EQ(s.report, std::string(d) == "2d" ? StudyReport::seed : StudyReport::relations) << d;
   }
+}
+
+// The seed-conditions study holds R_T/R_n, mu and K_nc R/R_n at the
+// monograph's values (10, 0.839, 1000) within a thousandth, over the atlas's
+// K_T/K_nc range.
+TEST(ShippedStudies, SeedConditionsHoldTheMonographsValues) {
+  const Study s = read_study_file(std::string(DEMLAB_SOURCE_DIR) + "/tests_lab/studies/seed_conditions_2d.lua");
+  const std::map<std::string, double> held{{"rt_rn", 10.0}, {"mu", 0.839}, {"knc_r_rn", 1000.0}};
+  for (const Factor& f : s.factors) {
+    if (f.name == "kt_knc") {
+      EXPECT_EQ(f.lo, 0.01);
+      EXPECT_EQ(f.hi, 4.0);
+      continue;
+    }
+    ASSERT_TRUE(held.count(f.name)) << f.name;
+    const double v = held.at(f.name);
+    EXPECT_LE(f.lo, v) << f.name;
+    EXPECT_GE(f.hi, v) << f.name;
+    EXPECT_LE(f.hi - f.lo, 1.001e-3 * v) << f.name;
+  }
+  EXPECT_EQ(s.factors.size(), 4u);
+  EXPECT_EQ(s.seeds, 3);
 }
 
 // The study sandbox (lua/sandbox.hpp, kStudyFileSandbox): every refused call
