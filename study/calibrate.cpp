@@ -784,6 +784,9 @@ CalibrationOptions check_calibration(const MaterialFile& material, const Calibra
       each += std::string(k == 0 ? "" : k + 1 == tests.size() ? " and " : ", ") + "one " + test_name(tests[k]);
     input_error("--max-tests = ", o.max_tests, ", expected >= ", per_seed * o.seeds, " (", each, " per seed)");
   }
+  // In 3D the specimens are cores, as a lab's (ISRM's uniaxial, Brazilian and
+  // triaxial tests are on cylinders): cylinders unless --set shape says otherwise.
+  if (o.dim == 3 && !o.set.count("shape")) o.set["shape"] = "cylinder";
   const std::string dimtag = std::to_string(o.dim) + "d";
   if (o.compression_protocol.empty())
     o.compression_protocol = data_dir() + "/tests_lab/uniaxial_compression_" + dimtag + ".lua";

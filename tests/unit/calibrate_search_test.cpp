@@ -364,6 +364,18 @@ TEST(CalibrateSearch, FrictionTargetOptionsAreCheckedBeforeAnyWork) {
   EXPECT_THAT(protocols[2], HasSubstr("tests_lab/triaxial_2d.lua"));
 }
 
+// In 3D the virtual tests are on cylinders unless --set shape says otherwise; 2D sets no shape.
+TEST(CalibrateSearch, ThreeDimensionalTestsAreOnCylindersByDefault) {
+  MaterialFile m = material_with_targets(kTruth);
+  m.params_3d = kTruth;
+  CalibrationOptions o = options("shape", 1);
+  EXPECT_FALSE(check_calibration(m, o).set.count("shape"));
+  o.dim = 3;
+  EXPECT_EQ(check_calibration(m, o).set.at("shape"), "cylinder");
+  o.set["shape"] = "prism";
+  EXPECT_EQ(check_calibration(m, o).set.at("shape"), "prism");
+}
+
 // Both tensile strengths given: R_n follows the direct one (the primary),
 // the Brazilian one is reported beside it. Targets in the model's own ratio
 // (1.2) are both met; a Brazilian target 1.5 × the direct one cannot be met

@@ -156,7 +156,10 @@ TEST(ShippedStudies, AtlasStudiesRead) {
     for (const Factor& f : s.factors) names.push_back(f.name);
     EXPECT_EQ(names, (std::vector<std::string>{"knc_r_rn", "kt_knc", "mu", "rt_rn"})) << d;
     EXPECT_EQ(s.set.at("gap_strict"), "false") << d;
-    if (std::string(d) == "3d") EXPECT_EQ(s.set.at("dim"), "3");  // else the sweep is refused: a 3D protocol in 2D
+    if (std::string(d) == "3d") {
+      EXPECT_EQ(s.set.at("dim"), "3");  // else the sweep is refused: a 3D protocol in 2D
+      EXPECT_EQ(s.set.at("shape"), "cylinder");  // calibrate's 3D specimens
+    }
     EXPECT_EQ(s.report, std::string(d) == "2d" ? StudyReport::seed : StudyReport::relations) << d;
   }
 }
