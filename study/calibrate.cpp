@@ -348,7 +348,7 @@ class Calibration {
     const RelationTable table = load_relation_table(table_path, material_.reference_radius, material_.law);
     const FirstGuess guess = demlab::first_guess(table, material_, p_);
     p_ = guess.params;
-    nu_search_.prior_slope = guess.nu_slope;
+    if (guess.nu_slope < 0) nu_search_.prior_slope = guess.nu_slope;  // a curved fit's flat end keeps the default
     if (std::isfinite(guess.ratio_slope)) ratio_search_.prior_slope = guess.ratio_slope;
     res_.first_guess = table_path;
     say("first guess from the relation table " + table_path + " (" + table.size() + "): K_T/K_nc = " +
