@@ -35,6 +35,9 @@ constexpr double kMaxStep = 0.6931471805599453;  // log(2): no group moves by mo
 constexpr double kKtMin = 1e-3, kKtMax = 10.0, kRtMin = 0.05, kRtMax = 50.0;
 constexpr double kMuMin = 0.05, kMuMax = 5.0;
 constexpr double kRadToDeg = 180.0 / M_PI;
+// The secant searches' prior slopes without a table: dν/d ln(K_T/K_nc) (ν falls
+// with K_T/K_nc, eq. 107) and d ln(σc/σt)/d ln(R_T/R_n) (stronger shear bonds raise σc).
+constexpr double kNuPriorSlope = -0.08, kRatioPriorSlope = 0.5;
 
 std::string fmt(double v, int digits = 4) { return format_g(v, digits); }
 
@@ -348,12 +351,15 @@ class Calibration {
     const RelationTable table = load_relation_table(table_path, material_.reference_radius, material_.law);
     const FirstGuess guess = demlab::first_guess(table, material_, p_);
     p_ = guess.params;
-    if (guess.nu_slope < 0) nu_search_.prior_slope = guess.nu_slope;  // a curved fit's flat end keeps the default
-    if (std::isfinite(guess.ratio_slope)) ratio_search_.prior_slope = guess.ratio_slope;
+    // The local slopes of a curved fit, unless flatter than a quarter of the defaults (a
+    // vertex or a flat end, where a secant step from them would jump to its bound).
+    if (guess.nu_slope < 0.25 * kNuPriorSlope) nu_search_.prior_slope = guess.nu_slope;
+    if (std::abs(guess.ratio_slope) > 0.25 * kRatioPriorSlope) ratio_search_.prior_slope = guess.ratio_slope;
     res_.first_guess = table_path;
     say("first guess from the relation table " + table_path + " (" + table.size() + "): K_T/K_nc = " +
         fmt(guess.kt_knc) + (guess.clamped_kt ? " (at the table's edge)" : "") + ", R_T/R_n = " + fmt(guess.rt_rn) +
-        (guess.clamped_rt ? " (at the table's edge)" : ""));
+        (guess.clamped_rt ? " (at the table's edge)" : "") + (guess.clamped_mu ? "; mu beyond the table's, taken at its edge" : "") +
+        (guess.clamped_rn ? "; K_nc R/R_n beyond the table's, R_n taken at its edge" : ""));
   }
 
   // The plain law's reach is read from the shipped plain relation table of
@@ -715,8 +721,8 @@ class Calibration {
   bool model_extended_ = false;
   double knc_knt_ = 1.0;
   bool has_Et_ = false;
-  Secant nu_search_{-0.08, true, {}};   // dν/d ln(K_T/K_nc): ν falls with K_T/K_nc (eq. 107)
-  Secant ratio_search_{0.5, false, {}};  // d ln(σc/σt)/d ln(R_T/R_n): stronger shear bonds raise σc
+  Secant nu_search_{kNuPriorSlope, true, {}};   // dν/d ln(K_T/K_nc): ν falls with K_T/K_nc (eq. 107)
+  Secant ratio_search_{kRatioPriorSlope, false, {}};  // d ln(σc/σt)/d ln(R_T/R_n): stronger shear bonds raise σc
   FrictionTarget friction_, friction_other_;  // the primary steps μ, the other is reported
   std::string mu_;                            // the law's name of its friction coefficient
   Secant friction_search_{0.0, true, {}};     // its prior slope: FrictionTarget::prior_slope(), set with the target
@@ -785,8 +791,11 @@ CalibrationOptions check_calibration(const MaterialFile& material, const Calibra
     input_error("--max-tests = ", o.max_tests, ", expected >= ", per_seed * o.seeds, " (", each, " per seed)");
   }
   // In 3D the specimens are cores, as a lab's (ISRM's uniaxial, Brazilian and
-  // triaxial tests are on cylinders): cylinders unless --set shape says otherwise.
-  if (o.dim == 3 && !o.set.count("shape")) o.set["shape"] = "cylinder";
+  // triaxial tests are on cylinders): cylinders unless --set shape says
+  // otherwise, on the shipped protocols (a protocol of one's own may not declare shape).
+  const bool shipped_protocols = o.compression_protocol.empty() && o.tension_protocol.empty() &&
+                                 o.brazilian_protocol.empty() && o.confined_protocol.empty();
+  if (o.dim == 3 && shipped_protocols && !o.set.count("shape")) o.set["shape"] = "cylinder";
   const std::string dimtag = std::to_string(o.dim) + "d";
   if (o.compression_protocol.empty())
     o.compression_protocol = data_dir() + "/tests_lab/uniaxial_compression_" + dimtag + ".lua";

@@ -162,18 +162,24 @@ double rms_over(const FittedRelation& r, const std::vector<std::vector<double>>&
   return n ? std::sqrt(s / n) : NAN;
 }
 
-// The 10-fold cross-validated rms of the terms' fit, folds by sample.
+// The 10-fold cross-validated rms of the terms' fit, folds by sample (a
+// fold whose complement cannot fit the terms is left out); NaN when no fold counts.
 double cross_validated_rms(const std::vector<std::vector<int>>& powers, const Rows& rows, const std::vector<double>& y) {
   double s = 0.0;
+  size_t tested = 0;
   const size_t n = y.size();
   for (long fold = 0; fold < 10; ++fold) {
     std::vector<char> train(n), test(n);
     for (size_t i = 0; i < n; ++i) test[i] = rows.sample[i] % 10 == fold, train[i] = !test[i];
+    const size_t n_test = static_cast<size_t>(std::count(test.begin(), test.end(), 1));
+    if (n_test == 0 || n - n_test < powers.size()) continue;
     const FittedRelation r = fit_terms(powers, rows.groups, y, train);
     const double e = rms_over(r, rows.groups, y, test);
-    if (std::isfinite(e)) s += e * e * static_cast<double>(std::count(test.begin(), test.end(), 1));
+    if (!std::isfinite(e)) continue;
+    s += e * e * static_cast<double>(n_test);
+    tested += n_test;
   }
-  return std::sqrt(s / static_cast<double>(n));
+  return tested ? std::sqrt(s / static_cast<double>(tested)) : NAN;
 }
 
 constexpr int kRowsForCurvature = 100;  // fewer rows: every relation is linear
@@ -216,6 +222,9 @@ std::pair<double, double> range_of(const Rows& rows, int group) {
 }
 
 constexpr int kGrid = 200;  // intervals a range is scanned in for a root
+// |f| below this is a root: the targets (ν, ln σc/σt, ln σt R/R_n) are of order 0.01-10,
+// so a target made exactly at the table's edge is not "beyond" it by a rounding error.
+constexpr double kRounding = 1e-12;
 
 // The root of f over [lo, hi]: the first sign change on the grid, refined by
 // bisection; without one the grid point where |f| is least, and `clamped`.
@@ -224,7 +233,7 @@ double solve_1d(const std::function<double(double)>& f, double lo, double hi, bo
   for (int i = 0; i <= kGrid; ++i) {
     const double x1 = lo + (hi - lo) * i / kGrid, f1 = i == 0 ? f0 : f(x1);
     if (std::isfinite(f1) && std::abs(f1) < best_f) best_f = std::abs(f1), best_x = x1;
-    if (f1 == 0.0) {
+    if (std::abs(f1) <= kRounding) {  // a root on the grid, an end of the range included
       clamped = false;
       return x1;
     }
@@ -320,7 +329,8 @@ RelationTable load_relation_table(const std::string& path, double R, const std::
     knc_knt.see(knc / v(names.knt));
     const double mu = col.count("mu") ? v("mu") : NAN;
     rows.groups.push_back({std::log(kt / knc), std::log(rt / rn), std::log(knc * R / rn), mu});
-    rows.sample.push_back(col.count("sample") ? std::lround(v("sample")) : t.rows);
+    const double sample = col.count("sample") ? v("sample") : NAN;
+    rows.sample.push_back(std::isfinite(sample) && sample >= 0 ? std::lround(sample) : t.rows);
     ln_ext.push_back(e);
     t.ratio_max = std::max(t.ratio_max, sc / st);
     rows.nu.push_back(n);
@@ -344,8 +354,11 @@ RelationTable load_relation_table(const std::string& path, double R, const std::
   std::tie(t.y_lo, t.y_hi) = range_of(rows, kGroupY);
   const auto [z_lo, z_hi] = range_of(rows, kGroupZ);
   const auto [mu_lo, mu_hi] = range_of(rows, kGroupMu);
-  t.varies_z = z_hi - z_lo > 1e-9;
-  t.varies_mu = std::isfinite(mu_lo) && std::isfinite(mu_hi) && mu_hi - mu_lo > 1e-9 * std::abs(mu_hi);
+  // K_nc R/R_n and μ enter an atlas's relations (from kRowsForCurvature rows) where it varies them by more than
+  // a percent; a smaller table keeps its linear relations in x and y alone, as it always had.
+  const bool atlas = t.rows >= kRowsForCurvature;
+  t.varies_z = atlas && z_hi - z_lo > 0.01;
+  t.varies_mu = atlas && std::isfinite(mu_lo) && std::isfinite(mu_hi) && mu_hi - mu_lo > 0.01;
   if (t.varies_z) t.z_lo = z_lo, t.z_hi = z_hi;
   if (t.varies_mu) t.mu_lo = mu_lo, t.mu_hi = mu_hi;
   std::vector<int> elastic{kGroupX}, strength{kGroupY, kGroupX};

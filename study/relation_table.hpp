@@ -9,10 +9,9 @@
 //   E / K_nc           = P_b(x, μ)                  (eq. 95–97)
 //   ln(σc/σt)          = P_c(y, x, z, μ)            (the strength ratio, eq. 111–115)
 //   σt R / R_n         = P_d(y, x, z, μ)            (the strength scale)
-// each P a polynomial over the groups the rows vary (z and μ enter only
-// then). Its degree is 1 for a table of fewer than 100 rows (every table
-// but the atlas: the four relations are linear, ν = a0 + a1 x, ...); from
-// 100 rows it is the lowest of 1–3 within 2 % of the best 10-fold
+// each P a polynomial. A table of fewer than 100 rows (every table but the
+// atlas) keeps the linear relations in x and y alone, ν = a0 + a1 x, ...;
+// from 100 rows z and μ enter where the rows vary them, and the degree is the lowest of 1–3 within 2 % of the best 10-fold
 // cross-validated error, folds by sample, so that the curvature of ν and the
 // strengths over the atlas's decades (K_T/K_nc 0.01–4) is followed and
 // noise is not. The relations are inverted in that order for the targets:
@@ -87,7 +86,7 @@ struct FirstGuess {
   double kt_knc = 0.0, rt_rn = 0.0;             // rt_rn NaN: no strength targets, R_n and R_T left as in start
   bool clamped_kt = false, clamped_rt = false;  // a target asked for more than the table covers
   bool clamped_mu = false;                      // the start's μ lies outside a table that varies it
-  bool clamped_rn = false;  // σt at this E needs a K_nc R/R_n beyond a table that varies it: R_n at its edge
+  bool clamped_rn = false;  // σt at this E needs a K_nc R/R_n beyond a table that varies it: R_n where the relations come closest
   // What the fitted relations give at the guess (the target unless clamped)
   // and their reach: ν over the table's K_T/K_nc range, σc/σt over its
   // R_T/R_n range (at the guess's K_T/K_nc and K_nc R/R_n).

@@ -74,13 +74,15 @@ std::vector<double> run_result(const std::string& path, const std::string& tag) 
       m[0] = 1.0, m[1] = props.E_prime, m[2] = props.nu_prime, m[3] = props.E, m[4] = props.nu;
       strengths(props);
     } catch (const std::exception& e) {
-      if (!tag.empty()) std::cerr << "  " << tag << ": no result: " << e.what() << "\n";
       ExtractOptions peak_only;
       peak_only.strength_only = true;
+      std::string kept = " (its peak is kept)";
       try {
         strengths(extract(rec, peak_only));
       } catch (const std::exception&) {  // no peak either: the row stays NaN
+        kept.clear();
       }
+      if (!tag.empty()) std::cerr << "  " << tag << ": no result: " << e.what() << kept << "\n";
     }
   } catch (const std::exception& e) {
     if (!tag.empty()) std::cerr << "  " << tag << ": no result: " << e.what() << "\n";

@@ -227,7 +227,8 @@ TEST(RelationTable, AnAtlasFitsItsCurvatureAndEveryGroup) {
   const FirstGuess high = first_guess(t, m, {{"knc", 1.0}, {"knt", 1.0}, {"mu", 1.5}});
   EXPECT_TRUE(high.clamped_mu);
   EXPECT_EQ(high.params.at("mu"), 1.5);  // the material's own μ is kept
-  // σt a hundred times lower at the same E needs K_nc R/R_n beyond the table's 1e5: R_n at that edge.
+  // σt a hundred times lower at the same E needs K_nc R/R_n beyond the table's largest (e^z_hi, about 8e4):
+  // R_n at that edge.
   m.macro.sigma_t /= 100, m.macro.sigma_c /= 100;
   const FirstGuess weak = first_guess(t, m, {{"knc", 1.0}, {"knt", 1.0}, {"mu", mu}});
   EXPECT_TRUE(weak.clamped_rn);
