@@ -195,8 +195,9 @@ FittedRelation fit_relation(const std::vector<int>& groups, const Rows& rows, co
   std::vector<double> cv(4, NAN);
   if (static_cast<int>(y.size()) >= kRowsForCurvature) {
     for (int d = 1; d <= 3; ++d) {
-      if (monomials(groups, n_groups, d).size() * 4 > y.size()) break;
-      cv[d] = cross_validated_rms(monomials(groups, n_groups, d), rows, y);
+      const std::vector<std::vector<int>> terms = monomials(groups, n_groups, d);
+      if (terms.size() * 4 > y.size()) break;
+      cv[d] = cross_validated_rms(terms, rows, y);
       best = std::min(best, cv[d]);
     }
     // Within 2 % of the best, or of rounding (an exact table), the lower degree stands.
