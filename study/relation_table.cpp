@@ -421,15 +421,14 @@ FirstGuess first_guess(const RelationTable& t, const MaterialFile& m, const LawP
   const MacroTargets& target = m.macro;
   FirstGuess out;
   std::vector<double> g = start_groups(t, start, out.clamped_mu);
-  auto with = [&g](int group) {
-    return [&g, group](const FittedRelation& r) {
-      return [&g, &r, group](double v) {
-        g[group] = v;
-        return r.at(g);
-      };
+  // r along one group, the others as g holds them (g keeps the value last asked for).
+  auto along = [&g](const FittedRelation& r, int group) {
+    return [&g, &r, group](double v) {
+      g[group] = v;
+      return r.at(g);
     };
   };
-  const auto nu_of_x = with(kGroupX)(t.a);
+  const auto nu_of_x = along(t.a, kGroupX);
   const double x = solve_1d([&](double v) { return nu_of_x(v) - target.nu; }, t.x_lo, t.x_hi, out.clamped_kt);
   std::tie(out.nu_lo, out.nu_hi) = extent(nu_of_x, t.x_lo, t.x_hi);
   g[kGroupX] = x;
@@ -453,7 +452,7 @@ FirstGuess first_guess(const RelationTable& t, const MaterialFile& m, const LawP
   // y from σc/σt at a given z; with z a group, z from σt: σt R/R_n = σt e^z / K_nc (R_n = K_nc R e^−z).
   const double R = m.reference_radius, st = target.tensile_strength();
   const double ln_ratio = std::log(target.sigma_c / st);
-  const auto ratio_of_y = with(kGroupY)(t.c);
+  const auto ratio_of_y = along(t.c, kGroupY);
   auto y_at = [&](double z, bool& clamped) {
     g[kGroupZ] = z;
     return solve_1d([&](double v) { return ratio_of_y(v) - ln_ratio; }, t.y_lo, t.y_hi, clamped);
