@@ -65,6 +65,19 @@ SweepTable gather(const std::vector<std::string>& columns, std::vector<SampleRow
   return table;
 }
 
+// The sum of every rank's `count`, on every rank.
+int total_over_ranks(int count, int ranks) {
+#ifdef DEMLAB_MPI
+  if (ranks > 1) {
+    int total = 0;
+    MPI_Allreduce(&count, &total, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+    return total;
+  }
+#endif
+  (void)ranks;
+  return count;
+}
+
 // One report of `kind` over every run of the sweep, in <out>/report_<kind>.
 void report_over_all_runs(const Study& study, const SweepPaths& paths, const SweepTable& table, const std::string& kind) {
   std::vector<std::string> runs;
@@ -135,7 +148,8 @@ int sweep(int argc, char** argv, int rank, int ranks) {
                  "Runs every protocol of a study on each sample of its plan (random, stratified or Latin hypercube\n"
                  "over the micro groups; without vary, the material itself on one seed per sample), keeps each\n"
                  "sample's run files, and gathers one results table\n"
-                 "(results.csv, results.h5). A killed sweep resumes: complete run files are not run again.\n"
+                 "(results.csv, results.h5). A killed sweep resumes: complete run files are not run again, nor the\n"
+                 "complete runs of an earlier table given to --resume-from (when the run files are gone).\n"
                  "Under mpirun (when built with MPI) ranks share the samples and rank 0 writes the table.");
   cl.add()("out,o", po::value(&o.out_dir), "output folder (default: <study name>_sweep)")(
       "material", po::value(&o.material), "material file to study instead of the study file's own (or the embedded default)");
@@ -147,7 +161,12 @@ int sweep(int argc, char** argv, int rank, int ranks) {
   cl.jobs(&o.jobs, "virtual tests run at once on this machine, per rank (default: the local cores; 1 under mpirun)");
   cl.add()("dim", po::value(&o.dim)->default_value(0), "2 or 3 (default: the study's set.dim, else 2)")(
       "quiet,q", po::bool_switch(&o.quiet), "no progress lines")(
-      "no-report", po::bool_switch(&o.no_report), "write the results table only, no report (relations, or the study's report)");
+      "no-report", po::bool_switch(&o.no_report), "write the results table only, no report (relations, or the study's report)")(
+      "resume-from", po::value(&o.resume_from),
+      "an earlier results.csv of this study: its complete runs are kept in the table, not run again")(
+      "stop-after", po::value(&o.stop_after_minutes)->default_value(0.0),
+      "minutes after which no run starts (0: no limit); the table then marks the runs not started "
+      "complete = 0, no report is drawn, and the exit status is 3");
   cl.positional("study", &study_path);
   // --help on rank 0 only: every rank parses, one prints
   if (rank != 0) std::cout.setstate(std::ios::failbit);
@@ -163,9 +182,11 @@ int sweep(int argc, char** argv, int rank, int ranks) {
   for (const auto& [key, value] : sets) study.set[key] = value;
   check_protocols(study, o);
   std::vector<std::string> columns;
-  std::vector<SampleRow> mine = run_sweep_share(study, o, columns);
-  SweepTable table = gather(columns, std::move(mine), ranks);
-  if (rank != 0) return kExitOk;
+  if (!(o.stop_after_minutes >= 0)) input_error("--stop-after = ", o.stop_after_minutes, ", expected minutes >= 0");
+  SweepShare share = run_sweep_share(study, o, columns);
+  const int not_started = total_over_ranks(share.runs_not_started, ranks);
+  SweepTable table = gather(columns, std::move(share.rows), ranks);
+  if (rank != 0) return not_started ? kExitIncomplete : kExitOk;
   const auto files = write_sweep_table(table, study, o);
   int ok = 0;
   const auto ok_col = std::find(columns.begin(), columns.end(), study.protocols.front().label + ".ok") - columns.begin();
@@ -175,6 +196,12 @@ int sweep(int argc, char** argv, int rank, int ranks) {
   std::cerr << ", " << ok << " runs with a result for '" << study.protocols.front().label << "' of " << table.rows.size()
             << "\n";
   for (const auto& f : files) std::cout << f << "\n";
+  if (not_started) {
+    std::cerr << "sweep '" << study.name << "': stopped after " << o.stop_after_minutes << " min with " << not_started
+              << " runs not started: no report; rerun the same command (with --resume-from " << files.front()
+              << " where the run files are gone) to continue\n";
+    return kExitIncomplete;
+  }
   study_report(study, o, table);
   return kExitOk;
 }

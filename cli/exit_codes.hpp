@@ -22,6 +22,7 @@ enum ExitCode : int {
   kExitOk = 0,
   kExitRunFailed = 1,
   kExitBadInput = 2,
+  kExitIncomplete = 3,
   kExitTargetMissed = 4,
   kExitSignalBase = 128,  // + the signal number, as a shell reports a process a signal ended
 };
@@ -38,6 +39,8 @@ inline constexpr ExitCodeRow kExitCodeTable[] = {
           "case outside its tolerance"},
     {"2", "bad input, found before any work: options, --set, protocol, material or checkpoint files, "
           "an output folder that cannot be written, a damaged run file; nothing was run or written"},
+    {"3", "demlab sweep --stop-after reached its time limit before every run had started: the results table "
+          "is written, its runs not started marked complete = 0; rerun to continue"},
     {"4", "demlab calibrate ran to its end but missed a target (the report says which and by how much)"},
     {"128+N", "stopped by signal N (130: SIGINT, 143: SIGTERM); a run file, if any, is marked incomplete"},
 };

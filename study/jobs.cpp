@@ -79,7 +79,7 @@ pid_t spawn(const Job& job) {
 }  // namespace
 
 std::vector<JobResult> run_jobs(const std::vector<Job>& jobs, int parallel,
-                                const std::function<void(const JobResult&)>& on_done) {
+                                const std::function<void(const JobResult&)>& on_done, double start_limit_seconds) {
   if (parallel < 1) input_error("--jobs = ", parallel, ", expected >= 1");
   // The jobs share the cores: each sub-run's engine gets its part of them
   // (results do not depend on it), unless the user set DEMLAB_THREADS.
@@ -88,6 +88,10 @@ std::vector<JobResult> run_jobs(const std::vector<Job>& jobs, int parallel,
     setenv("DEMLAB_THREADS", std::to_string(share).c_str(), 1);
   }
   using Clock = std::chrono::steady_clock;
+  const Clock::time_point began = Clock::now();
+  auto may_start = [&] {
+    return start_limit_seconds <= 0 || std::chrono::duration<double>(Clock::now() - began).count() < start_limit_seconds;
+  };
   std::vector<JobResult> results(jobs.size());
   std::map<pid_t, std::pair<int, Clock::time_point>> running;
   std::set<int> killed;  // job indices killed for their timeout
@@ -96,12 +100,12 @@ std::vector<JobResult> run_jobs(const std::vector<Job>& jobs, int parallel,
   StopSignals stop_signals;
   int forwarded = 0, stopped = 0, completed = 0;
   size_t next = 0;
-  while ((next < jobs.size() && !g_stop_signal) || !running.empty()) {
+  while ((next < jobs.size() && !g_stop_signal && may_start()) || !running.empty()) {
     if (g_stop_signal && !forwarded) {
       forwarded = g_stop_signal;
       for (const auto& [child, job] : running) ::kill(child, forwarded);
     }
-    while (!g_stop_signal && next < jobs.size() && static_cast<int>(running.size()) < parallel) {
+    while (!g_stop_signal && next < jobs.size() && static_cast<int>(running.size()) < parallel && may_start()) {
       const int k = static_cast<int>(next++);
       if (!jobs[k].lock_path.empty()) {
         if (const long holder = take_lock(jobs[k].lock_path)) {
@@ -152,6 +156,7 @@ std::vector<JobResult> run_jobs(const std::vector<Job>& jobs, int parallel,
                                "): ", stopped, " run(s) stopped, ", completed, " complete, ", jobs.size() - next,
                                " not started; rerun the same command to resume"));
   }
+  for (size_t k = next; k < jobs.size(); ++k) results[k] = {static_cast<int>(k), -1, 0.0, false, false, 0, true};
   return results;
 }
 

@@ -33,12 +33,16 @@ struct JobResult {
   bool timed_out = false;  // killed for exceeding its timeout (exit_code 128 + SIGKILL)
   bool locked = false;     // not run: another live process (locker_pid) holds its lock
   long locker_pid = 0;
+  bool not_started = false;  // not run: the start limit had passed (exit_code -1)
 };
 
 // Runs the jobs, at most `jobs` concurrently, and calls on_done (in the
 // calling thread) as each finishes. Returns all results in job order.
+// start_limit_seconds > 0: no job starts later than that after the call
+// (the running ones finish); the rest come back not_started, without on_done.
 std::vector<JobResult> run_jobs(const std::vector<Job>& jobs, int parallel,
-                                const std::function<void(const JobResult&)>& on_done = {});
+                                const std::function<void(const JobResult&)>& on_done = {},
+                                double start_limit_seconds = 0.0);
 
 // The path of the running executable (/proc/self/exe), to launch sub-runs.
 std::string self_executable();

@@ -13,30 +13,12 @@
 #include "engine/core/data_dir.hpp"
 #include "engine/core/error.hpp"
 #include "study/calibration_names.hpp"
+#include "study/csv_cells.hpp"
 
 namespace demlab {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::istringstream in(line);
-  std::string c;
-  while (std::getline(in, c, ',')) cells.push_back(c);
-  return cells;
-}
-
-double number(const std::string& s, const std::string& where) {
-  if (s == "nan" || s == "-nan") return NAN;
-  try {
-    size_t used = 0;
-    const double v = std::stod(s, &used);
-    if (used == s.size()) return v;
-  } catch (const std::exception&) {
-  }
-  input_error(where, ": '", s, "' is not a number");
-}
 
 // Least squares y ≈ X c (rows of X given), by column-pivoting QR.
 std::vector<double> least_squares(const std::vector<std::vector<double>>& X, const std::vector<double>& y) {
@@ -294,7 +276,7 @@ RelationTable load_relation_table(const std::string& path, double R, const std::
   if (!in) input_error("relation table '", path, "': cannot be read");
   std::string line;
   if (!std::getline(in, line)) input_error("relation table '", path, "': empty");
-  const auto head = split(line);
+  const auto head = split_csv_line(line);
   std::map<std::string, size_t> col;
   for (size_t k = 0; k < head.size(); ++k) col[head[k]] = k;
   const std::string needed[] = {names.knc, names.kt, names.rn, names.rt, "compression.ok", "compression.E",
@@ -315,10 +297,10 @@ RelationTable load_relation_table(const std::string& path, double R, const std::
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty()) continue;
-    const auto cells = split(line);
+    const auto cells = split_csv_line(line);
     const std::string where = "relation table '" + path + "' line " + std::to_string(line_no);
     if (cells.size() != head.size()) input_error(where, ": ", cells.size(), " cells, expected ", head.size());
-    auto v = [&](const std::string& n) { return number(cells[col.at(n)], where + " column '" + n + "'"); };
+    auto v = [&](const std::string& n) { return csv_number(cells[col.at(n)], where + " column '" + n + "'"); };
     if (v("compression.ok") != 1.0) continue;
     const double knc = v(names.knc), kt = v(names.kt), rn = v(names.rn), rt = v(names.rt);
     const double E = v("compression.E"), n = v("compression.nu"), sc = std::abs(v("compression.peak")),

@@ -5,10 +5,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <limits>
+#include <map>
+#include <set>
+#include <tuple>
 
 #include "engine/core/error.hpp"
+#include "study/csv_cells.hpp"
 #include "study/format.hpp"
 #include "engine/io/run_file.hpp"
 #include "materials/material_file.hpp"
@@ -27,6 +32,9 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 const char* const kMacro[] = {"ok", "E_prime", "nu_prime", "E", "nu", "peak", "strain_at_peak", "elastic_limit_stress"};
 // The packing each run was prepared on (lua/demlab/compaction.lua, bonding.lua).
 const char* const kPacking[] = {"porosity", "coordination", "bond_coordination"};
+// Then whether the run file was complete: what --resume-from keeps.
+constexpr const char* kComplete = "complete";
+constexpr size_t kRunColumns = std::size(kMacro) + std::size(kPacking) + 1;
 
 std::string sample_tag(int k) {
   char buf[32];
@@ -53,14 +61,16 @@ std::string fmt(double v, int digits = 17) { return format_g(v, digits); }
 // the peak and elastic limit: its strength is measured all the same.
 // `tag` names the run in the message when it has no result ("": quiet).
 std::vector<double> run_result(const std::string& path, const std::string& tag) {
-  std::vector<double> m(std::size(kMacro) + std::size(kPacking), kNaN);
+  std::vector<double> m(kRunColumns, kNaN);
   m[0] = 0.0;
+  m[kRunColumns - 1] = 0.0;
   auto strengths = [&m](const RunProperties& props) {
     m[5] = props.peak_stress, m[6] = props.strain_at_peak;
     m[7] = props.has_elastic_limit ? props.elastic_limit_stress : kNaN;
   };
   try {
     const RunRecord rec = read_run_file(path);
+    m[kRunColumns - 1] = rec.complete() ? 1.0 : 0.0;
     for (size_t i = 0; i < std::size(kPacking); ++i) m[std::size(kMacro) + i] = rec.meta_or_nan(kPacking[i]);
     const std::string* test = rec.find_text("test");
     if (test && *test == "brazilian") {
@@ -88,6 +98,53 @@ std::vector<double> run_result(const std::string& path, const std::string& tag) 
     if (!tag.empty()) std::cerr << "  " << tag << ": no result: " << e.what() << "\n";
   }
   return m;
+}
+
+bool same_value(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+
+// The runs an earlier results table of this study holds complete, by (sample,
+// packing, protocol label): their columns, as that table has them. The table
+// must have this sweep's columns, and each row the plan's sample, packing,
+// specimen seed, groups and micro parameters (`prefix`), exactly: 17 digits
+// round-trip, so a row of another study, seed or material is refused.
+using EarlierRuns = std::map<std::tuple<int, int, std::string>, std::vector<double>>;
+EarlierRuns read_earlier_runs(const std::string& path, const std::vector<std::string>& columns, const Study& study,
+                              const std::function<std::vector<double>(int, int)>& prefix) {
+  std::ifstream in(path);
+  if (!in) input_error("--resume-from '", path, "': cannot read it");
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> header = split_csv_line(line);
+  for (size_t c = 0; c < std::max(header.size(), columns.size()); ++c)
+    if (c >= header.size() || c >= columns.size() || header[c] != columns[c])
+      input_error("--resume-from '", path, "': column ", c + 1, " is '", c < header.size() ? header[c] : "",
+                  "', this sweep's table has '", c < columns.size() ? columns[c] : "",
+                  "' there: not a results.csv of this study (or of an older demlab, without the runs' complete column)");
+  EarlierRuns runs;
+  for (int number = 2; std::getline(in, line); ++number) {
+    if (line.empty()) continue;
+    const auto cells = split_csv_line(line);
+    if (cells.size() != columns.size())
+      input_error("--resume-from '", path, "' line ", number, ": ", cells.size(), " values, expected ", columns.size());
+    std::vector<double> v(cells.size());
+    for (size_t c = 0; c < cells.size(); ++c)
+      v[c] = csv_number(cells[c], cat("--resume-from '", path, "' line ", number, ", column '", columns[c], "'"));
+    const int k = static_cast<int>(v[0]), j = static_cast<int>(v[1]);
+    if (v[0] != k || v[1] != j || k < 0 || k >= study.samples || j < 0 || j >= study.seeds)
+      input_error("--resume-from '", path, "' line ", number, ": sample ", cells[0], ", packing ", cells[1],
+                  ", expected a sample below ", study.samples, " and a packing below ", study.seeds);
+    const std::vector<double> plan = prefix(k, j);
+    for (size_t c = 0; c < plan.size(); ++c)
+      if (!same_value(v[c], plan[c]))
+        input_error("--resume-from '", path, "' line ", number, ", column '", columns[c], "': ", cells[c],
+                    ", but this study's plan has ", fmt(plan[c]), " (another study, seed or material?)");
+    for (size_t p = 0; p < study.protocols.size(); ++p) {
+      const size_t first = plan.size() + p * kRunColumns;
+      if (v[first + kRunColumns - 1] != 1.0) continue;
+      runs[{k, j, study.protocols[p].label}] = std::vector<double>(v.begin() + first, v.begin() + first + kRunColumns);
+    }
+  }
+  return runs;
 }
 
 }  // namespace
@@ -121,7 +178,7 @@ SweepPaths sweep_paths(const Study& study, const SweepOptions& o) {
   return p;
 }
 
-std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o, std::vector<std::string>& columns) {
+SweepShare run_sweep_share(const Study& study, const SweepOptions& o, std::vector<std::string>& columns) {
   if (o.ranks < 1 || o.rank < 0 || o.rank >= o.ranks) input_error("sweep: rank ", o.rank, " of ", o.ranks);
   const int dim = sweep_dim(study, o);
   const std::string& material = o.material.empty() ? study.material : o.material;
@@ -132,7 +189,6 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
   const auto plan = study.factors.empty() ? std::vector<std::vector<double>>(study.samples)
                                           : sample_plan(study.factors, study.samples, study.method, study.seed);
   const SweepPaths paths = sweep_paths(study, o);
-  for (const char* sub : {"materials", "runs", "logs"}) fs::create_directories(fs::path(paths.out) / sub);
 
   columns = {"sample", "packing", "specimen_seed"};
   for (const Factor& f : study.factors) columns.push_back(f.name);
@@ -147,8 +203,29 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
   for (const StudyProtocol& p : study.protocols) {
     for (const char* m : kMacro) columns.push_back(p.label + "." + m);
     for (const char* m : kPacking) columns.push_back(p.label + "." + m);
+    columns.push_back(p.label + "." + kComplete);
   }
 
+  // Every sample's micro parameters, and the start of each of its rows.
+  std::vector<LawParams> params(study.samples);
+  for (int k = 0; k < study.samples; ++k) {
+    std::map<std::string, double> groups;
+    for (size_t f = 0; f < study.factors.size(); ++f) groups[study.factors[f].name] = plan[k][f];
+    params[k] = apply_micro_groups(law, base_params, base.reference_radius, groups);
+  }
+  auto row_prefix = [&](int k, int j) {
+    std::vector<double> v = {static_cast<double>(k), static_cast<double>(j),
+                             static_cast<double>(study.specimen_seed_of(k, j))};
+    v.insert(v.end(), plan[k].begin(), plan[k].end());
+    for (const std::string& p : param_columns) v.push_back(params[k].count(p) ? params[k].at(p) : kNaN);
+    return v;
+  };
+  const EarlierRuns earlier = o.resume_from.empty() ? EarlierRuns{} : read_earlier_runs(o.resume_from, columns, study, row_prefix);
+  auto kept_from_table = [&](int k, int j, const std::string& label) {
+    return earlier.count({k, j, label}) && !run_is_complete(paths.run(k, label, j));
+  };
+
+  for (const char* sub : {"materials", "runs", "logs"}) fs::create_directories(fs::path(paths.out) / sub);
   if (o.rank == 0) {
     std::ofstream plan_csv(fs::path(paths.out) / "plan.csv");
     plan_csv << "sample";
@@ -163,7 +240,6 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
 
   // This rank's samples, their materials and the runs still to do.
   std::vector<int> mine;
-  std::vector<LawParams> params(study.samples);
   std::vector<Job> jobs;
   struct RunOf {
     int sample, packing;
@@ -171,12 +247,9 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
   };
   std::vector<RunOf> job_of;
   const std::string exe = self_executable();
-  int skipped = 0;
+  int skipped = 0, kept = 0;
   for (int k = o.rank; k < study.samples; k += o.ranks) {
     mine.push_back(k);
-    std::map<std::string, double> groups;
-    for (size_t f = 0; f < study.factors.size(); ++f) groups[study.factors[f].name] = plan[k][f];
-    params[k] = apply_micro_groups(law, base_params, base.reference_radius, groups);
     MaterialFile m = base;
     if (!study.factors.empty()) m.name = base.name + "_" + sample_tag(k);
     (dim == 3 && !base.params_3d.empty() ? m.params_3d : m.params) = params[k];
@@ -186,6 +259,10 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
     for (int j = 0; j < study.seeds; ++j)
       for (const StudyProtocol& p : study.protocols) {
         const std::string run = paths.run(k, p.label, j);
+        if (kept_from_table(k, j, p.label)) {
+          ++kept;
+          continue;
+        }
         if (run_is_complete(run)) {
           ++skipped;
           continue;
@@ -208,39 +285,53 @@ std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& o
         job_of.push_back({k, j, p.label});
       }
   }
-  if (!o.quiet)
+  if (!o.quiet) {
     std::cerr << "sweep '" << study.name << "': rank " << o.rank << "/" << o.ranks << ", " << mine.size()
-              << " samples, " << jobs.size() << " runs to do, " << skipped << " already complete, " << o.jobs
-              << " at a time\n";
-  int done = 0, failed = 0;
-  run_jobs(jobs, o.jobs, [&](const JobResult& r) {
-    ++done;
-    failed += r.exit_code != 0;
-    if (o.quiet) return;
-    std::cerr << "  [" << done << "/" << jobs.size() << "] " << run_tag(job_of[r.index].sample, job_of[r.index].packing)
-              << " " << job_of[r.index].label;
-    if (r.locked)
-      std::cerr << " not started: process " << r.locker_pid << " is still writing it (" << jobs[r.index].lock_path << ")\n";
-    else
-      std::cerr << (r.exit_code == 0 ? " done" : " FAILED (exit " + std::to_string(r.exit_code) + ", see " + jobs[r.index].log_path + ")")
-                << " in " << fmt(r.seconds, 3) << " s\n";
-  });
+              << " samples, " << jobs.size() << " runs to do, " << skipped << " already complete, ";
+    if (!o.resume_from.empty()) std::cerr << kept << " kept from " << o.resume_from << ", ";
+    std::cerr << o.jobs << " at a time";
+    if (o.stop_after_minutes > 0) std::cerr << ", none started after " << fmt(o.stop_after_minutes, 4) << " min";
+    std::cerr << "\n";
+  }
+  int done = 0;
+  SweepShare share;
+  const auto results = run_jobs(
+      jobs, o.jobs,
+      [&](const JobResult& r) {
+        ++done;
+        if (o.quiet) return;
+        std::cerr << "  [" << done << "/" << jobs.size() << "] "
+                  << run_tag(job_of[r.index].sample, job_of[r.index].packing) << " " << job_of[r.index].label;
+        if (r.locked)
+          std::cerr << " not started: process " << r.locker_pid << " is still writing it (" << jobs[r.index].lock_path
+                    << ")\n";
+        else
+          std::cerr << (r.exit_code == 0 ? " done"
+                                         : " FAILED (exit " + std::to_string(r.exit_code) + ", see " +
+                                               jobs[r.index].log_path + ")")
+                    << " in " << fmt(r.seconds, 3) << " s\n";
+      },
+      o.stop_after_minutes * 60.0);
+  std::set<std::string> not_started;  // quiet about them below: the closing line counts them
+  for (const JobResult& r : results)
+    if (r.not_started) not_started.insert(jobs[r.index].log_path);
+  share.runs_not_started = static_cast<int>(not_started.size());
 
-  std::vector<SampleRow> rows;
   for (int k : mine)
     for (int j = 0; j < study.seeds; ++j) {
       SampleRow row;
       row.sample = k, row.packing = j;
-      row.values = {static_cast<double>(k), static_cast<double>(j), static_cast<double>(study.specimen_seed_of(k, j))};
-      for (double v : plan[k]) row.values.push_back(v);
-      for (const std::string& p : param_columns) row.values.push_back(params[k].count(p) ? params[k].at(p) : kNaN);
+      row.values = row_prefix(k, j);
       for (const StudyProtocol& p : study.protocols) {
-        const auto m = run_result(paths.run(k, p.label, j), o.quiet ? "" : run_tag(k, j) + " " + p.label);
+        const bool quiet = o.quiet || not_started.count(paths.log(k, p.label, j));
+        const auto m = kept_from_table(k, j, p.label)
+                           ? earlier.at({k, j, p.label})
+                           : run_result(paths.run(k, p.label, j), quiet ? "" : run_tag(k, j) + " " + p.label);
         row.values.insert(row.values.end(), m.begin(), m.end());
       }
-      rows.push_back(std::move(row));
+      share.rows.push_back(std::move(row));
     }
-  return rows;
+  return share;
 }
 
 std::vector<std::string> write_sweep_table(const SweepTable& table, const Study& study, const SweepOptions& o) {

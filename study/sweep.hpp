@@ -4,7 +4,9 @@
 // micro groups applied at the material's reference radius), and every
 // protocol of the study runs on it as a separate `demlab run` process. Run
 // files that already exist and are complete are not run again, so a killed
-// sweep resumes where it stopped. The extracted macro properties of all
+// sweep resumes where it stopped; so does one whose run files are gone, from
+// the results table it wrote (resume_from: the complete runs of that table
+// are kept, not run again). The extracted macro properties of all
 // samples form one results table (CSV and HDF5), in sample order, whatever
 // the number of jobs or MPI ranks that produced it: one row per sample and
 // packing (a study's `seeds`), with the packing's statistics beside the
@@ -27,6 +29,8 @@ struct SweepOptions {
   std::string material;      // cli --material: instead of the study's material ("" keeps it)
   bool quiet = false;
   bool no_report = false;     // cli: skip the relations report
+  std::string resume_from;    // "" or an earlier results.csv of this study: its complete runs are kept
+  double stop_after_minutes = 0.0;  // > 0: no run starts after that many minutes; the rest are left for a rerun
 };
 
 struct SampleRow {
@@ -54,9 +58,16 @@ struct SweepPaths {
 // parameters of this dimension (params or params_3d).
 int sweep_dim(const Study& study, const SweepOptions& options);
 
+struct SweepShare {
+  std::vector<SampleRow> rows;
+  int runs_not_started = 0;  // left for a rerun by stop_after_minutes
+};
+
 // Plans, writes the material files and runs this rank's share; returns the
-// rows of this rank's samples (extracted from their run files).
-std::vector<SampleRow> run_sweep_share(const Study& study, const SweepOptions& options, std::vector<std::string>& columns);
+// rows of this rank's samples (extracted from their run files, or kept from
+// the resume_from table). Each protocol's `complete` column says whether its
+// run was there to extract: 0 for a run not started or stopped or failed.
+SweepShare run_sweep_share(const Study& study, const SweepOptions& options, std::vector<std::string>& columns);
 
 // Writes results.csv and results.h5 in the output folder; returns their paths.
 std::vector<std::string> write_sweep_table(const SweepTable& table, const Study& study, const SweepOptions& options);

@@ -239,6 +239,70 @@ TEST(Sweep, KilledSweepResumesWithoutRerunningFinishedSamples) {
   EXPECT_EQ(read_text(out / "results.csv"), reference_table());
 }
 
+// The rows of a results table whose `label.complete` column is 1.
+int complete_rows(const std::string& table, const std::string& label) {
+  const auto rows = csv_rows(table);
+  const auto c = column(rows[0], label + ".complete");
+  int n = 0;
+  for (size_t k = 1; k < rows.size(); ++k) n += rows[k][c] == "1";
+  return n;
+}
+
+TEST(Sweep, StoppedSweepResumesFromItsTableAlone) {
+  const fs::path dir = scratch("stopped");
+  const fs::path study = write_study(dir);
+  // 0.12 s: the first run starts, and lasts longer
+  const auto [code, log] = shell(sweep_cmd(study, dir / "first", "--jobs 1 --stop-after 0.002"));
+  ASSERT_EQ(code, 3) << log;
+  EXPECT_THAT(log, HasSubstr("runs not started: no report"));
+  EXPECT_FALSE(fs::exists(dir / "first" / "report_compression"));
+  const std::string first = read_text(dir / "first" / "results.csv");
+  const int done = complete_rows(first, "compression");
+  ASSERT_EQ(done, 1) << first;
+  EXPECT_THAT(log, HasSubstr(std::to_string(kSamples - done) + " runs not started"));
+  fs::copy_file(dir / "first" / "results.csv", dir / "first.csv");
+  fs::remove_all(dir / "first");  // the run files are gone: only the table is left
+
+  const auto [code2, log2] =
+      shell(sweep_cmd(study, dir / "second", "--jobs 2 --resume-from " + (dir / "first.csv").string()));
+  ASSERT_EQ(code2, 0) << log2;
+  EXPECT_THAT(log2, HasSubstr(std::to_string(kSamples - done) + " runs to do, 0 already complete, " +
+                              std::to_string(done) + " kept from"));
+  EXPECT_EQ(read_text(dir / "second" / "results.csv"), reference_table());
+  EXPECT_EQ(complete_rows(reference_table(), "compression"), kSamples);
+}
+
+TEST(Sweep, ResumeFromRefusesAnotherStudysOrADamagedTable) {
+  const fs::path dir = scratch("resume_bad");
+  const fs::path table = dir / "reference.csv";
+  std::ofstream(table) << reference_table();
+  // another sampling seed: the first row's specimen seed and groups are not this plan's
+  const fs::path other = scratch("resume_bad_other");
+  std::string text = read_text(write_study(other));
+  text.replace(text.find("seed = 3"), 8, "seed = 4");
+  std::ofstream(other / "study.lua") << text;
+  const auto [code, log] = shell(sweep_cmd(other / "study.lua", dir / "out", "--resume-from " + table.string()));
+  EXPECT_EQ(code, 2) << log;
+  EXPECT_THAT(log, HasSubstr("--resume-from '" + table.string() + "' line 2, column 'specimen_seed': 3, but this study's plan has 4"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "runs")) << "refused before any work";
+
+  // a row cut short
+  std::string cut = reference_table();
+  cut.erase(cut.rfind(',', cut.size() - 2));
+  std::ofstream(table) << cut << "\n";
+  const auto [code2, log2] = shell(sweep_cmd(write_study(dir), dir / "out", "--resume-from " + table.string()));
+  EXPECT_EQ(code2, 2) << log2;
+  EXPECT_THAT(log2, HasSubstr("line " + std::to_string(kSamples + 1) + ": "));
+  EXPECT_THAT(log2, HasSubstr(" values, expected "));
+
+  // a table without the runs' complete column (an older demlab's)
+  std::ofstream(table) << "sample,packing,specimen_seed,kt_knc\n0,0,3,0.2\n";
+  const auto [code3, log3] = shell(sweep_cmd(write_study(dir), dir / "out", "--resume-from " + table.string()));
+  EXPECT_EQ(code3, 2) << log3;
+  EXPECT_THAT(log3, HasSubstr("not a results.csv of this study"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "runs"));
+}
+
 TEST(Sweep, MpiRanksGiveTheLocalTable) {
 #ifndef DEMLAB_WITH_MPI
   GTEST_SKIP() << "demlab built without MPI (-DDEMLAB_MPI=ON)";

@@ -34,6 +34,27 @@ TEST(Jobs, ExitCodesAndLogsAreKeptPerJob) {
   fs::remove_all(dir);
 }
 
+// A start limit of 0.2 s with one job at a time and jobs of 0.5 s: the first
+// starts and finishes (it is not cut short), no other starts.
+TEST(Jobs, NoJobStartsAfterTheStartLimit) {
+  const fs::path dir = fs::temp_directory_path() / ("demlab_jobs_limit_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::vector<Job> jobs;
+  for (int k = 0; k < 3; ++k) jobs.push_back({{"/bin/sh", "-c", "sleep 0.5; exit 7"}, (dir / "log").string()});
+  int done = 0;
+  const auto results = run_jobs(jobs, 1, [&](const JobResult&) { ++done; }, 0.2);
+  EXPECT_EQ(done, 1);
+  EXPECT_FALSE(results[0].not_started);
+  EXPECT_EQ(results[0].exit_code, 7);
+  EXPECT_GE(results[0].seconds, 0.5);
+  for (int k = 1; k < 3; ++k) {
+    EXPECT_TRUE(results[k].not_started) << k;
+    EXPECT_EQ(results[k].exit_code, -1) << k;
+    EXPECT_EQ(results[k].index, k);
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Jobs, NeverMoreThanTheLimitAtOnce) {
   // Each job appends "+" on start and "-" on end to a shared file; with a
   // limit of 2, the running count read from the file never exceeds 2.
