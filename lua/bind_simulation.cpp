@@ -273,13 +273,14 @@ template <int D>
 int wall(lua_State* L, Simulation<D>& s) {
   const int w = check_index(to_integer(L, 2, "wall: index"), static_cast<int>(s.walls().size()), "wall");
   const PlaneWall<D>& wall = s.walls()[w];
-  TableWriter(L, 9)
+  TableWriter(L, 10)
       .vec("point", wall.point)
       .vec("normal", wall.normal)
       .vec("velocity", wall.velocity)
       .vec("force", wall.force)
       .number("work", wall.work)
       .number("friction", wall.friction)
+      .number("held_load", wall.held_load)
       .text("name", wall.name)
       .integer("contacts", wall_contact_count(s, w))
       .number("contact_speed", wall_contact_speed(s, w));
@@ -698,6 +699,8 @@ const SimMethod kMethods[] = {
                        [](auto& s, int w, const auto& v) { s.set_wall_velocity(w, v); }),
     accessor<Int, Finite>("set_wall_friction", {"wall", "mu"},
                           [](auto& s, int w, double mu) { s.set_wall_friction(w, mu); }),
+    accessor<Int, Finite>("set_wall_load", {"wall", "load"},
+                          [](auto& s, int w, double load) { s.set_wall_load(w, load); }),
     accessor<Wall, Vec>("set_wall_position", {"wall", "point"},
                         [](auto& s, int w, const auto& x) { s.walls()[w].point = x; }),
     accessor<Int, Bool>("set_wall_active", {"wall", "active"},

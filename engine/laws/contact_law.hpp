@@ -255,6 +255,10 @@ class ContactLaw {
   virtual void sample(const SampleBatch<D>& /*batch*/) const {}
   virtual void sample_walls(const WallSampleBatch<D>& /*batch*/) const {}
   virtual StiffnessEstimate stiffness(double r_eff, double m_eff) const = 0;
+  // d f_n / d overlap of a wall contact [N/m], by which a wall holding a load
+  // (PlaneWall::held_load) moves within the step. The default, the largest
+  // normal stiffness, is exact for a linear law whose wall contacts have it.
+  virtual double wall_normal_stiffness() const { return stiffness(0.0, 0.0).kn; }
   virtual const LawParams& params() const = 0;
 };
 

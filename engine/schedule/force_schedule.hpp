@@ -75,6 +75,9 @@ class ForceSchedule {
   // tallies, in contact order: the additions of one serial pass.
   void sum_wall_results(const std::vector<LawSlot<D>>& laws, const std::vector<PlaneWall<D>>& walls, double dt,
                         Vec* wall_force, double* wall_work, LawTally& tally, bool instant) const;
+  // Law `law`'s wall contact results, in its list order: valid (and open to
+  // correction, engine/walls/held_load.hpp) after contact_pass, until the next one.
+  WallContactResult<D>* wall_results(int law) { return wall_out_.data() + wall_offset_[law]; }
   // Valid after contact_pass, until the next one.
   LateAdds<D> late_adds() const {
     return {late_start_.data(), late_entry_.data(), slot_f_.data(), slot_t_.data(), wall_out_.data()};

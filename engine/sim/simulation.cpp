@@ -7,6 +7,7 @@
 #include "engine/integrate/divergence.hpp"
 #include "engine/laws/registry.hpp"
 #include "engine/schedule/blocks.hpp"
+#include "engine/walls/held_load.hpp"
 
 namespace demlab {
 
@@ -162,6 +163,11 @@ void Simulation<D>::set_wall_velocity(int wall, const Vec& v) {
 template <int D>
 void Simulation<D>::set_wall_friction(int wall, double mu) {
   bounds_.set_wall_friction(wall, mu);
+}
+
+template <int D>
+void Simulation<D>::set_wall_load(int wall, double load) {
+  bounds_.set_wall_load(wall, load);
 }
 
 template <int D>
@@ -363,6 +369,10 @@ template <int D>
 void Simulation<D>::compute_forces(LawTally& tally, bool instant) {
   bounds_.begin_step();
   schedule_.contact_pass(laws_, p_, bounds_.walls().data(), dt_.dt, pool_.get(), tally, instant);
+  // A tenth of the skin a step: the wall stays well inside the pairs the list holds.
+  if (bounds_.holds_loads())
+    stats_.held_out_of_reach += hold_wall_loads(laws_, schedule_, p_, bounds_.walls(), bounds_.active(), 0.1 * skin_,
+                                                bounds_.work_sum(), instant);
   const int64_t pp_active = tally.active;
   schedule_.sum_wall_results(laws_, bounds_.walls(), dt_.dt, bounds_.force_sum(), bounds_.work_sum(), tally, instant);
   stats_.contacts = pp_active;

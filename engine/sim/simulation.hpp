@@ -64,6 +64,7 @@ struct StepStats {
   double mean_contact_force = 0.0;  // [N]
   double unbalanced_ratio = 0.0;    // mean |ΣF| on free particles / mean contact force
   int64_t rebuilds = 0;             // Verlet list rebuilds since the start
+  int64_t held_out_of_reach = 0;    // steps × walls whose held load was beyond a step's travel
 
   void serialize(Archive& ar);
 };
@@ -111,6 +112,9 @@ class Simulation {
   void set_group_velocity(int group, const Vec& v);
   void set_wall_velocity(int wall, const Vec& v);
   void set_wall_friction(int wall, double mu);  // < 0: the contact law's own μ
+  // >= 0: the normal force [N] the wall's contacts push it with, held within
+  // every step (engine/walls/held_load.hpp); < 0: released.
+  void set_wall_load(int wall, double load);
   // Forces on free particles, held every step until set again (engine/walls/boundaries.hpp).
   void set_applied_forces(const std::vector<int>& members, const std::vector<Vec>& forces);
 

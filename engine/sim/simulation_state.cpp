@@ -30,7 +30,7 @@ void StepStats::serialize(Archive& ar) {
   ar.value("contacts", contacts), ar.value("wall_contacts", wall_contacts), ar.value("bonds_intact", bonds_intact);
   ar.value("broken_tension", broken_tension), ar.value("broken_shear", broken_shear);
   ar.value("mean_contact_force", mean_contact_force), ar.value("unbalanced_ratio", unbalanced_ratio);
-  ar.value("rebuilds", rebuilds);
+  ar.value("rebuilds", rebuilds), ar.value("held_out_of_reach", held_out_of_reach);
 }
 
 template <int D>

@@ -45,6 +45,16 @@ void Boundaries<D>::set_wall_friction(int wall, double mu) {
   walls_[wall].friction = mu < 0.0 ? -1.0 : mu;
 }
 
+template <int D>
+void Boundaries<D>::set_wall_load(int wall, double load) {
+  if (wall < 0 || wall >= wall_count()) input_error("wall index ", wall, " out of range");
+  if (!std::isfinite(load)) input_error("wall '", walls_[wall].name, "': non-finite load");
+  if (walls_[wall].held_load < 0.0) walls_[wall].held_reached = 0.0;  // a wall taking a load starts from none
+  walls_[wall].held_load = load < 0.0 ? -1.0 : load;
+  holding_ = false;
+  for (const PlaneWall<D>& w : walls_) holding_ = holding_ || w.held_load >= 0.0;
+}
+
 // The velocity components a group imposes, set on one member.
 template <int D>
 void impose_velocity(typename Dim<D>::Vec& v, const typename Dim<D>::Vec& imposed_v, unsigned axes) {
@@ -208,7 +218,7 @@ template <int D>
 void Boundaries<D>::serialize(Archive& ar) {
   {
     Archive::Name n(ar, "walls");
-    const uint64_t nw = ar.count(walls_.size(), 4 * D * sizeof(double) + 2 * sizeof(double) + 2 * sizeof(uint64_t));
+    const uint64_t nw = ar.count(walls_.size(), 4 * D * sizeof(double) + 4 * sizeof(double) + 2 * sizeof(uint64_t));
     if (ar.loading()) walls_.assign(nw, PlaneWall<D>{});
     for (uint64_t k = 0; k < nw; ++k) {
       Archive::Name item(ar, "wall", static_cast<int>(k));
@@ -217,9 +227,12 @@ void Boundaries<D>::serialize(Archive& ar) {
       fixed(ar, "force", w.force);
       ar.value("work", w.work);
       ar.value("friction", w.friction);
+      ar.value("held_load", w.held_load), ar.value("held_reached", w.held_reached);
       ar.string("name", w.name);
     }
   }
+  holding_ = false;
+  for (const PlaneWall<D>& w : walls_) holding_ = holding_ || w.held_load >= 0.0;
   ar.array("wall_active", active_);
   if (ar.loading() && active_.size() != walls_.size()) ar.fail("wall tables of different sizes");
   Archive::Name n(ar, "groups");

@@ -30,6 +30,9 @@ class Boundaries {
   void set_wall_velocity(int wall, const Vec& v);
   // The Coulomb coefficient of the wall's contacts (>= 0), or < 0 for the contact law's own μ.
   void set_wall_friction(int wall, double mu);
+  // The normal force [N] the wall holds within each step (>= 0), or < 0 for none.
+  void set_wall_load(int wall, double load);
+  bool holds_loads() const { return holding_; }
   // imposed: bit c imposes the velocity along axis c. Every axis (the
   // default): members become fixed and non-rotating (a rigid clamp); fewer:
   // only those velocity components are imposed (a sliding clamp).
@@ -81,6 +84,7 @@ class Boundaries {
  private:
   std::vector<PlaneWall<D>> walls_;
   std::vector<uint8_t> active_;
+  bool holding_ = false;  // some wall holds a load
   std::vector<ClampGroup<D>> groups_;
   std::vector<int> applied_ids_;
   std::vector<double> applied_f_;  // D components per member

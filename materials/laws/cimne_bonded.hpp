@@ -50,6 +50,7 @@ class CimneBonded final : public ContactLaw<D> {
   bool can_turn() const override { return true; }
   void turn(double* history) const override;
   StiffnessEstimate stiffness(double, double) const override;
+  double wall_normal_stiffness() const override { return knc_; }  // compute_walls: f_n = K_nc × gap
   bool has_samples() const override { return true; }
   void sample(const SampleBatch<D>& batch) const override;
   void sample_walls(const WallSampleBatch<D>& batch) const override;
