@@ -28,8 +28,11 @@
 -- on a 3D prism): the lateral walls stay and are servo-controlled
 -- (demlab.servo) to hold σ3. First every wall pair is servoed to σ3 (the
 -- hydrostatic stage), then the axial walls load at V while the lateral ones
--- keep σ3, updated every servo_every steps through the body and every step
--- through the walls' own contacts (servo.axis_body, servo.axis_contacts). A cored 3D cylinder is confined
+-- keep σ3: they move with the body (servo.axis_body, every servo_every
+-- steps) and hold σ3 A within every step (sim:set_wall_load, a force
+-- actuator: engine/walls/held_load.hpp); with held_walls = false a servo
+-- through the walls' own contacts (servo.axis_contacts) runs every step
+-- instead. A cored 3D cylinder is confined
 -- by a membrane of boundary-particle forces instead (demlab.membrane, the
 -- triaxial cell's sleeve), re-placed on the moving surface every servo_every
 -- steps, the axial walls servoed to σ3 in the hydrostatic stage. Extra rows:
@@ -71,6 +74,7 @@ U.defaults = {
   servo_every = 0,        -- steps between servo updates of the confining walls; 0: one wave transit of the width
   servo_gain = 0.5,       -- fraction of the confinement error the lateral walls correct per update
   servo_contact_gain = 1.0,  -- the per-step servo through the walls' contacts (servo.axis_contacts); 0: none
+  held_walls = true,      -- the lateral walls hold σ3 A within every step (sim:set_wall_load) instead of that servo
 }
 
 -- The test material's contact stiffness [N/m] for the servo (per unit
@@ -328,6 +332,13 @@ function U.load(spec, opts)
     end
     return worst
   end
+  -- the lateral walls of axis l hold σ3 on their face within every step
+  local function hold(l, wlo, whi)
+    face[l] = specimen.wall_face(spec, l, wlo, whi)
+    if not o.held_walls then return end
+    sim:set_wall_load(spec.walls.lo[l], o.confinement * face[l])
+    sim:set_wall_load(spec.walls.hi[l], o.confinement * face[l])
+  end
   local function servo_walls(steps)
     local worst = 0.0
     local wlo, whi = specimen.wall_box(spec)
@@ -336,10 +347,14 @@ function U.load(spec, opts)
       local v_ff = -nu_lat * (2 * V * speed / L0) * 0.5 * (whi[l] - wlo[l])
       local sl
       sl, v_body[l] = servo.axis_body(spec, l, o.confinement, M, o.servo_gain, steps, v_servo, wlo, whi, servo_state, v_ff)
-      face[l] = specimen.wall_face(spec, l, wlo, whi)
+      hold(l, wlo, whi)
       worst = math.max(worst, math.abs(sl - o.confinement) / o.confinement)
     end
     return worst
+  end
+  if confined and not skin then
+    local wlo, whi = specimen.wall_box(spec)
+    for _, l in ipairs(spec.lateral) do hold(l, wlo, whi) end
   end
   local function servo_contacts()
     local worst = 0.0
@@ -357,7 +372,9 @@ function U.load(spec, opts)
       local now = membrane.stress(skin)
       return math.max(worst, math.abs(now - o.confinement) / o.confinement), now
     end
-    local worst = step_updating(n, servo_walls, o.servo_contact_gain > 0 and servo_contacts or nil)
+    local each_step = o.held_walls and function() return (lateral_error()) end
+      or (o.servo_contact_gain > 0 and servo_contacts or nil)
+    local worst = step_updating(n, servo_walls, each_step)
     local now, mean = lateral_error()
     return math.max(worst, now), mean
   end
@@ -434,6 +451,12 @@ function U.load(spec, opts)
   snaps.finish(peak_row == #res.strain)
   for _, id in ipairs(probe_order) do sim:remove_probe(id) end
   if confined then servo.stop(spec, spec.lateral) end
+  if confined and not skin then
+    for _, l in ipairs(spec.lateral) do
+      sim:set_wall_load(spec.walls.lo[l], -1)
+      sim:set_wall_load(spec.walls.hi[l], -1)
+    end
+  end
   local n = #res.strain
   res.rows, res.steps, res.stop = n, taken, stop
   res.peak = tension and peak or -peak           -- signed, tension positive

@@ -1,17 +1,18 @@
 // Confined compression (tests_lab/triaxial_2d.lua, triaxial_3d.lua): lateral
-// walls servo-controlled at σ3 (lua/demlab/servo.lua, S.axis_body and S.axis_contacts), axial
-// walls strain-controlled. Checked on the run files:
+// walls that move with the body (lua/demlab/servo.lua, S.axis_body) and hold
+// σ3 A within every step (sim:set_wall_load, engine/walls/held_load.hpp),
+// axial walls strain-controlled. Checked on the run files:
 //   - the hydrostatic stage hands over at σ3: the first rows' lateral and
 //     axial stresses are σ3 (the axial walls stay where the stage left them);
-//   - the servo holds σ3 within 1 % over the elastic part of the curve
-//     (10 %–50 % of the peak), within 0.5 % on the median of every row up to
-//     the peak, and within 1 % on 85 % of them in 2D and on every row of the
-//     3D prism (a disc next to a wall of a 400-disc specimen carries a
-//     percent of σ3, so a bond breaking there moves a reading by about that:
-//     the confinement_error series says by how much). The body-level servo
-//     alone left 39 % (2D) and 37.5 % (3D) of the rows over 1 %, the contact
-//     servo at the body's speed 16 % and 3.3 %;
-//     and the mean lateral stress up to the peak is σ3 within 1 %;
+//   - the walls hold σ3 within 1 % on every row up to the peak (the largest
+//     |σ_lat − σ3|/σ3 over every step since the last row), 2D and 3D, and
+//     within 0.5 % on the median. The velocity servos before them (the
+//     body-level one alone, then with a per-step servo through the walls'
+//     contacts) left 39 % and 7.9 % of the 2D rows over 1 %: a bond breaking
+//     next to a wall moved the reading before the wall could answer;
+//     and the mean lateral stress up to the peak is σ3 within 1 %; a
+//     cylinder's membrane, re-placed every servo_every steps, within 1 % on
+//     85 % of the rows;
 //   - confinement strengthens: σ1 at the peak exceeds the unconfined peak of
 //     the same material and seed by more than σ3 (any Mohr–Coulomb material
 //     with φ ≥ 0 has σ1 ≥ σc + σ3);
@@ -49,7 +50,7 @@ double median(std::vector<double> v) {
 }
 
 // within_1pc: the share of rows up to the peak whose confinement error stays within 1 %.
-void check_confinement(const RunRecord& rec, double sigma3, double within_1pc = 0.85) {
+void check_confinement(const RunRecord& rec, double sigma3, double within_1pc) {
   ASSERT_TRUE(rec.complete());
   EXPECT_EQ(rec.number_attr("meta.confinement"), sigma3);
   const auto& sa = rec.column("stress_axial");
@@ -73,10 +74,10 @@ void check_confinement(const RunRecord& rec, double sigma3, double within_1pc = 
   EXPECT_NEAR(lateral / sigma3, 1.0, 0.01);
 }
 
-TEST(Triaxial2D, ServoHoldsSigma3AndConfinementStrengthens) {
+TEST(Triaxial2D, HeldWallsHoldSigma3AndConfinementStrengthens) {
   const double sigma3 = 5e6;
   const RunRecord confined = run("tests_lab/triaxial_2d.lua", "--set confinement=5e6", "biaxial");
-  check_confinement(confined, sigma3);
+  check_confinement(confined, sigma3, 1.0);
   const RunRecord free = run("tests_lab/uniaxial_compression_2d.lua", "", "unconfined");
   ASSERT_TRUE(free.complete());
   const auto& sc = confined.column("stress_axial");
@@ -86,7 +87,7 @@ TEST(Triaxial2D, ServoHoldsSigma3AndConfinementStrengthens) {
   EXPECT_GT(peak_confined, peak_free + sigma3);
 }
 
-TEST(Triaxial3D, FourServoWallsHoldSigma3) {
+TEST(Triaxial3D, FourHeldWallsHoldSigma3) {
   check_confinement(run("tests_lab/triaxial_3d.lua", "--set n=500 --set confinement=5e6", "triaxial"), 5e6, 1.0);
 }
 
@@ -94,7 +95,7 @@ TEST(Triaxial3D, AMembraneConfinesACylinderAndConfinementStrengthensIt) {
   const double sigma3 = 5e6;
   const RunRecord confined =
       run("tests_lab/triaxial_3d.lua", "--set shape=cylinder --set n=800 --set confinement=5e6", "cylinder");
-  check_confinement(confined, sigma3);
+  check_confinement(confined, sigma3, 0.85);
   // The membrane's cells cover the cylinder's side, with no cell left empty: their area Σ (ρ + r) Δθ h lies
   // between 2πRH, R the coring radius of the particles' centres and H the axial walls' gap, and 2π(R + r_max)H,
   // the outer surface of the largest particles (r_max = 4/3 of the mean radius at the default r_ratio 2).
