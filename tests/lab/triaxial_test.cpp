@@ -10,9 +10,9 @@
 //     body-level one alone, then with a per-step servo through the walls'
 //     contacts) left 39 % and 7.9 % of the 2D rows over 1 %: a bond breaking
 //     next to a wall moved the reading before the wall could answer;
-//     and the mean lateral stress up to the peak is σ3 within 1 %; a
-//     cylinder's membrane, re-placed every servo_every steps, within 1 % on
-//     85 % of the rows;
+//     and the mean lateral stress up to the peak is σ3 within 1 %; so does
+//     a cylinder's membrane (re-placed every servo_every steps, it drifts
+//     with its area in between);
 //   - confinement strengthens: σ1 at the peak exceeds the unconfined peak of
 //     the same material and seed by more than σ3 (any Mohr–Coulomb material
 //     with φ ≥ 0 has σ1 ≥ σc + σ3);
@@ -49,8 +49,7 @@ double median(std::vector<double> v) {
   return v.empty() ? NAN : v[v.size() / 2];
 }
 
-// within_1pc: the share of rows up to the peak whose confinement error stays within 1 %.
-void check_confinement(const RunRecord& rec, double sigma3, double within_1pc) {
+void check_confinement(const RunRecord& rec, double sigma3) {
   ASSERT_TRUE(rec.complete());
   EXPECT_EQ(rec.number_attr("meta.confinement"), sigma3);
   const auto& sa = rec.column("stress_axial");
@@ -70,14 +69,14 @@ void check_confinement(const RunRecord& rec, double sigma3, double within_1pc) {
   }
   EXPECT_LE(median(to_peak), 0.005);
   const auto over = std::count_if(to_peak.begin(), to_peak.end(), [](double e) { return e > 0.01; });
-  EXPECT_LE(over, (1 - within_1pc) * to_peak.size()) << over << " of " << to_peak.size() << " rows up to the peak over 1 %";
+  EXPECT_EQ(over, 0) << over << " of " << to_peak.size() << " rows up to the peak over 1 %";
   EXPECT_NEAR(lateral / sigma3, 1.0, 0.01);
 }
 
 TEST(Triaxial2D, HeldWallsHoldSigma3AndConfinementStrengthens) {
   const double sigma3 = 5e6;
   const RunRecord confined = run("tests_lab/triaxial_2d.lua", "--set confinement=5e6", "biaxial");
-  check_confinement(confined, sigma3, 1.0);
+  check_confinement(confined, sigma3);
   const RunRecord free = run("tests_lab/uniaxial_compression_2d.lua", "", "unconfined");
   ASSERT_TRUE(free.complete());
   const auto& sc = confined.column("stress_axial");
@@ -88,14 +87,14 @@ TEST(Triaxial2D, HeldWallsHoldSigma3AndConfinementStrengthens) {
 }
 
 TEST(Triaxial3D, FourHeldWallsHoldSigma3) {
-  check_confinement(run("tests_lab/triaxial_3d.lua", "--set n=500 --set confinement=5e6", "triaxial"), 5e6, 1.0);
+  check_confinement(run("tests_lab/triaxial_3d.lua", "--set n=500 --set confinement=5e6", "triaxial"), 5e6);
 }
 
 TEST(Triaxial3D, AMembraneConfinesACylinderAndConfinementStrengthensIt) {
   const double sigma3 = 5e6;
   const RunRecord confined =
       run("tests_lab/triaxial_3d.lua", "--set shape=cylinder --set n=800 --set confinement=5e6", "cylinder");
-  check_confinement(confined, sigma3, 0.85);
+  check_confinement(confined, sigma3);
   // The membrane's cells cover the cylinder's side, with no cell left empty: their area Σ (ρ + r) Δθ h lies
   // between 2πRH, R the coring radius of the particles' centres and H the axial walls' gap, and 2π(R + r_max)H,
   // the outer surface of the largest particles (r_max = 4/3 of the mean radius at the default r_ratio 2).
