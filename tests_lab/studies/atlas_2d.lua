@@ -9,6 +9,13 @@
 -- loaded at its own R_n (the sweep's strength_scale). Run it with
 --   demlab sweep tests_lab/studies/atlas_2d.lua --out atlas_2d --jobs 2
 -- (1,200 runs, hours: the same command again finishes what an interrupted one left).
+-- Across working sessions, whose machines keep nothing but the repository, the
+-- table so far is tests_lab/studies/atlas_2d_progress.csv (its `complete`
+-- columns say which runs it holds); continue it with
+--   demlab sweep tests_lab/studies/atlas_2d.lua --out atlas_2d --jobs 2 \
+--     --resume-from tests_lab/studies/atlas_2d_progress.csv --stop-after MINUTES
+-- and commit atlas_2d/results.csv over it; once every run is complete it is
+-- materials/relations_2d.csv.
 return {
   name = "atlas_2d",
   protocols = { compression = "../uniaxial_compression_2d.lua", tension = "../uniaxial_tension_2d.lua" },
