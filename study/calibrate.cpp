@@ -554,7 +554,8 @@ class Calibration {
         ratio_search_.next(y, std::log(m.sigma_c / (m.*tensile_)) - ratio_target, std::log(kRtMin), std::log(kRtMax));
     const bool stalled = ratio_stalled();
     if ((y_new == y || stalled) && std::abs(m.sigma_c / t_.sigma_c - 1) > o_.tol_sigma) {
-      res_.messages.push_back("target sigma_c/sigma_t = " + fmt(t_.sigma_c / t_.tensile_strength()) +
+      const char* tensile = tensile_ == &Macro::sigma_t ? "sigma_t" : "sigma_t_brazilian";
+      res_.messages.push_back(std::string("target sigma_c/") + tensile + " = " + fmt(t_.sigma_c / t_.tensile_strength()) +
                               " is outside what the model reaches: closest reachable ratio = " +
                               fmt(closest_ratio(m, ratio_target)) +
                               (y_new == y ? " (R_T/R_n at its bound " + fmt(std::exp(y)) + ")"

@@ -260,6 +260,22 @@ TEST(CalibrateSearch, TheBrazilianStrengthAloneStepsRn) {
   EXPECT_NEAR(kBtsOverDirect * Model::sigma_t(back.params) / (kBtsOverDirect * 9e6), 1.0, o.tol_sigma);
 }
 
+// σc/σt,BTS = 20 with the Brazilian strength alone: beyond the model's
+// (1.5 + 2 √50)/1.2 = 13.0 at the bound R_T/R_n = 50. The note names the
+// ratio it chased, σc over the Brazilian strength, not over a direct σt
+// nobody gave; the other targets are met all the same.
+TEST(CalibrateSearch, AnUnreachableRatioOverTheBrazilianStrengthIsNamedSo) {
+  MaterialFile m = material_with_targets(kTruth);
+  m.macro.sigma_t = NAN;
+  m.macro.sigma_t_brazilian = kBtsOverDirect * 9e6;
+  m.macro.sigma_c = 20 * m.macro.sigma_t_brazilian;
+  Model model;
+  const CalibrationResult res = calibrate(m, options("bts_ratio", 1), std::ref(model));
+  const std::string all = lines_of(res.messages);
+  EXPECT_THAT(all, HasSubstr("target sigma_c/sigma_t_brazilian = 20 is outside what the model reaches"));
+  for (const TargetResult& r : res.targets) EXPECT_EQ(r.within, r.key == "sigma_c" ? false : true) << r.key;
+}
+
 // A friction angle steps μ by the confined test: 3 tests a seed
 // (compression, tension, confined). From μ = 0.5 (φ = 37.8° in the model)
 // to the target 45°, whose μ is 1 in closed form; the file written holds a
