@@ -166,7 +166,9 @@ int sweep(int argc, char** argv, int rank, int ranks) {
       "an earlier results.csv of this study: its complete runs are kept in the table, not run again")(
       "stop-after", po::value(&o.stop_after_minutes)->default_value(0.0),
       "minutes after which no run starts (0: no limit); the table then marks the runs not started "
-      "complete = 0, no report is drawn, and the exit status is 3");
+      "complete = 0, no report is drawn, and the exit status is 3")(
+      "dry-run", po::bool_switch(&o.dry_run),
+      "check the study (and a --resume-from table), say how many runs are to do, and stop: nothing is run or written");
   cl.positional("study", &study_path);
   // --help on rank 0 only: every rank parses, one prints
   if (rank != 0) std::cout.setstate(std::ios::failbit);
@@ -184,6 +186,7 @@ int sweep(int argc, char** argv, int rank, int ranks) {
   std::vector<std::string> columns;
   if (!(o.stop_after_minutes >= 0)) input_error("--stop-after = ", o.stop_after_minutes, ", expected minutes >= 0");
   SweepShare share = run_sweep_share(study, o, columns);
+  if (o.dry_run) return kExitOk;  // its line said what there is to do
   const int not_started = total_over_ranks(share.runs_not_started, ranks);
   SweepTable table = gather(columns, std::move(share.rows), ranks);
   if (rank != 0) return not_started ? kExitIncomplete : kExitOk;

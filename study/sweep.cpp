@@ -225,8 +225,9 @@ SweepShare run_sweep_share(const Study& study, const SweepOptions& o, std::vecto
     return earlier.count({k, j, label}) && !run_is_complete(paths.run(k, label, j));
   };
 
-  for (const char* sub : {"materials", "runs", "logs"}) fs::create_directories(fs::path(paths.out) / sub);
-  if (o.rank == 0) {
+  if (!o.dry_run)
+    for (const char* sub : {"materials", "runs", "logs"}) fs::create_directories(fs::path(paths.out) / sub);
+  if (o.rank == 0 && !o.dry_run) {
     std::ofstream plan_csv(fs::path(paths.out) / "plan.csv");
     plan_csv << "sample";
     for (const Factor& f : study.factors) plan_csv << "," << f.name;
@@ -254,7 +255,7 @@ SweepShare run_sweep_share(const Study& study, const SweepOptions& o, std::vecto
     if (!study.factors.empty()) m.name = base.name + "_" + sample_tag(k);
     (dim == 3 && !base.params_3d.empty() ? m.params_3d : m.params) = params[k];
     m.notes = "sample " + std::to_string(k) + " of study '" + study.name + "' (" + study.file + ")";
-    write_material_file(paths.material(k), m);
+    if (!o.dry_run) write_material_file(paths.material(k), m);
     const double scale = sample_strength_scale(law, base_params, params[k]);
     for (int j = 0; j < study.seeds; ++j)
       for (const StudyProtocol& p : study.protocols) {
@@ -293,8 +294,12 @@ SweepShare run_sweep_share(const Study& study, const SweepOptions& o, std::vecto
     if (o.stop_after_minutes > 0) std::cerr << ", none started after " << fmt(o.stop_after_minutes, 4) << " min";
     std::cerr << "\n";
   }
-  int done = 0;
   SweepShare share;
+  if (o.dry_run) {
+    share.runs_not_started = static_cast<int>(jobs.size());
+    return share;
+  }
+  int done = 0;
   const auto results = run_jobs(
       jobs, o.jobs,
       [&](const JobResult& r) {

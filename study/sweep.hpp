@@ -31,6 +31,7 @@ struct SweepOptions {
   bool no_report = false;     // cli: skip the relations report
   std::string resume_from;    // "" or an earlier results.csv of this study: its complete runs are kept
   double stop_after_minutes = 0.0;  // > 0: no run starts after that many minutes; the rest are left for a rerun
+  bool dry_run = false;       // count the runs to do (and check resume_from) and stop: nothing run or written
 };
 
 struct SampleRow {

@@ -263,6 +263,14 @@ TEST(Sweep, StoppedSweepResumesFromItsTableAlone) {
   fs::copy_file(dir / "first" / "results.csv", dir / "first.csv");
   fs::remove_all(dir / "first");  // the run files are gone: only the table is left
 
+  // what is left, asked without running or writing anything
+  const auto [code_dry, log_dry] =
+      shell(sweep_cmd(study, dir / "second", "--dry-run --resume-from " + (dir / "first.csv").string()));
+  ASSERT_EQ(code_dry, 0) << log_dry;
+  EXPECT_THAT(log_dry, HasSubstr(std::to_string(kSamples - done) + " runs to do, 0 already complete, " +
+                                 std::to_string(done) + " kept from"));
+  EXPECT_FALSE(fs::exists(dir / "second")) << "a dry run writes nothing";
+
   const auto [code2, log2] =
       shell(sweep_cmd(study, dir / "second", "--jobs 2 --resume-from " + (dir / "first.csv").string()));
   ASSERT_EQ(code2, 0) << log2;
