@@ -311,6 +311,27 @@ TEST(Sweep, ResumeFromRefusesAnotherStudysOrADamagedTable) {
   EXPECT_FALSE(fs::exists(dir / "out" / "runs"));
 }
 
+// The committed table of the 2D atlas so far (tests_lab/studies/atlas_2d.lua
+// grows across sessions through it) still belongs to its study: every row is
+// the plan's, so a session can resume it; the runs it keeps are the ones its
+// complete columns mark, counted here from the file itself.
+TEST(Sweep, TheAtlasProgressTableResumesItsStudy) {
+  const std::string study = std::string(DEMLAB_SOURCE_DIR) + "/tests_lab/studies/atlas_2d.lua";
+  const std::string table = std::string(DEMLAB_SOURCE_DIR) + "/tests_lab/studies/atlas_2d_progress.csv";
+  const auto rows = csv_rows(read_text(table));
+  ASSERT_GT(rows.size(), 1u);
+  int complete = 0;
+  for (const char* label : {"compression", "tension"}) {
+    const auto c = column(rows[0], std::string(label) + ".complete");
+    for (size_t k = 1; k < rows.size(); ++k) complete += rows[k][c] == "1";
+  }
+  const fs::path dir = scratch("atlas");
+  const auto [code, log] = shell(sweep_cmd(study, dir / "out", "--dry-run --resume-from " + table));
+  ASSERT_EQ(code, 0) << log;
+  EXPECT_THAT(log, HasSubstr("200 samples, " + std::to_string(1200 - complete) + " runs to do, 0 already complete, " +
+                             std::to_string(complete) + " kept from"));
+}
+
 TEST(Sweep, MpiRanksGiveTheLocalTable) {
 #ifndef DEMLAB_WITH_MPI
   GTEST_SKIP() << "demlab built without MPI (-DDEMLAB_MPI=ON)";
