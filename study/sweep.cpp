@@ -221,9 +221,9 @@ SweepShare run_sweep_share(const Study& study, const SweepOptions& o, std::vecto
     return v;
   };
   const EarlierRuns earlier = o.resume_from.empty() ? EarlierRuns{} : read_earlier_runs(o.resume_from, columns, study, row_prefix);
-  auto kept_from_table = [&](int k, int j, const std::string& label) {
-    return earlier.count({k, j, label}) && !run_is_complete(paths.run(k, label, j));
-  };
+  // The runs taken from the earlier table (their run files are not here, or
+  // not complete), and those the start limit left: by (sample, packing, label).
+  std::set<std::tuple<int, int, std::string>> kept_runs, not_started;
 
   if (!o.dry_run)
     for (const char* sub : {"materials", "runs", "logs"}) fs::create_directories(fs::path(paths.out) / sub);
@@ -248,7 +248,7 @@ SweepShare run_sweep_share(const Study& study, const SweepOptions& o, std::vecto
   };
   std::vector<RunOf> job_of;
   const std::string exe = self_executable();
-  int skipped = 0, kept = 0;
+  int skipped = 0;
   for (int k = o.rank; k < study.samples; k += o.ranks) {
     mine.push_back(k);
     MaterialFile m = base;
@@ -260,11 +260,12 @@ SweepShare run_sweep_share(const Study& study, const SweepOptions& o, std::vecto
     for (int j = 0; j < study.seeds; ++j)
       for (const StudyProtocol& p : study.protocols) {
         const std::string run = paths.run(k, p.label, j);
-        if (kept_from_table(k, j, p.label)) {
-          ++kept;
+        const bool here = run_is_complete(run);
+        if (!here && earlier.count({k, j, p.label})) {
+          kept_runs.insert({k, j, p.label});
           continue;
         }
-        if (run_is_complete(run)) {
+        if (here) {
           ++skipped;
           continue;
         }
@@ -289,7 +290,7 @@ SweepShare run_sweep_share(const Study& study, const SweepOptions& o, std::vecto
   if (!o.quiet) {
     std::cerr << "sweep '" << study.name << "': rank " << o.rank << "/" << o.ranks << ", " << mine.size()
               << " samples, " << jobs.size() << " runs to do, " << skipped << " already complete, ";
-    if (!o.resume_from.empty()) std::cerr << kept << " kept from " << o.resume_from << ", ";
+    if (!o.resume_from.empty()) std::cerr << kept_runs.size() << " kept from " << o.resume_from << ", ";
     std::cerr << o.jobs << " at a time";
     if (o.stop_after_minutes > 0) std::cerr << ", none started after " << fmt(o.stop_after_minutes, 4) << " min";
     std::cerr << "\n";
@@ -317,9 +318,8 @@ SweepShare run_sweep_share(const Study& study, const SweepOptions& o, std::vecto
                     << " in " << fmt(r.seconds, 3) << " s\n";
       },
       o.stop_after_minutes * 60.0);
-  std::set<std::string> not_started;  // quiet about them below: the closing line counts them
-  for (const JobResult& r : results)
-    if (r.not_started) not_started.insert(jobs[r.index].log_path);
+  for (const JobResult& r : results)  // quiet about them below: the closing line counts them
+    if (r.not_started) not_started.insert({job_of[r.index].sample, job_of[r.index].packing, job_of[r.index].label});
   share.runs_not_started = static_cast<int>(not_started.size());
 
   for (int k : mine)
@@ -328,8 +328,8 @@ SweepShare run_sweep_share(const Study& study, const SweepOptions& o, std::vecto
       row.sample = k, row.packing = j;
       row.values = row_prefix(k, j);
       for (const StudyProtocol& p : study.protocols) {
-        const bool quiet = o.quiet || not_started.count(paths.log(k, p.label, j));
-        const auto m = kept_from_table(k, j, p.label)
+        const bool quiet = o.quiet || not_started.count({k, j, p.label});
+        const auto m = kept_runs.count({k, j, p.label})
                            ? earlier.at({k, j, p.label})
                            : run_result(paths.run(k, p.label, j), quiet ? "" : run_tag(k, j) + " " + p.label);
         row.values.insert(row.values.end(), m.begin(), m.end());
