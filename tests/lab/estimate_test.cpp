@@ -1,21 +1,22 @@
-// `demlab estimate` end to end: for four rows of the monograph's Table 1
-// inside the shipped 2D table's ν range, the estimate (no iteration) is
+// `demlab estimate` end to end: for six rows of the monograph's Table 1
+// inside the shipped 2D atlas's ν range, the estimate (no iteration) is
 // written as a material file and measured by the virtual compression test
-// on four packing seeds; how far E and ν land from the row's targets is
-// printed per row. Also: the estimate takes well under a second, and bad
-// input exits 2 before any work, with the option named.
+// on four packing seeds the atlas never saw (4-7; its rows are on 1-3); how
+// far E and ν land from the row's targets is printed per row. Also: the
+// estimate takes well under a second, and bad input exits 2 before any work,
+// with the option named.
 //
 // What the landing can be held to. Between 400-disc packings of the same
 // micro parameters E scatters by sd ≈ 6 % and ν by sd ≈ 0.043 (pooled over
-// this test's rows and seeds). The shipped relations_2d.csv was measured on
-// ONE packing (its sweep's specimen_seed), so its relations carry that
-// packing's own deviation, which no fit over its 16 samples averages out;
-// the mean over this test's four seeds adds sd/2. The expected error of one
-// row is then sqrt(1 + 1/4) sd: 7 % on E, 0.048 on ν. Each row is held to
-// about twice that (15 %, 0.10): the aim (5 %, 0.03) is below one
-// standard deviation of what a one-packing table allows, and is reported,
+// this test's rows and seeds). The shipped atlas (materials/relations_2d.csv)
+// fits its relations over three packings, so they carry the mean deviation
+// of those three, sd/√3, which no fit over its 200 samples averages out; the
+// mean over this test's four other seeds adds sd/2. The expected error of one
+// row is then sqrt(1/3 + 1/4) sd = 0.76 sd: 4.6 % on E, 0.033 on ν. Each row is
+// held to about twice that (10 %, 0.07): the aim (5 %, 0.03) is one
+// standard deviation of what a three-packing table allows, and is reported,
 // not asserted. What the packing offset does not blur is asserted tightly:
-// across the rows (5.4 to 106 GPa, ν 0.22 to 0.38) the measured E follows
+// across the rows (5.4 to 106 GPa, ν 0.11 to 0.38) the measured E follows
 // the target E with log-log slope 1 (the similarity K ∝ E is exact), and
 // the measured ν follows the target ν with slope near 1.
 #include <gmock/gmock.h>
@@ -44,10 +45,11 @@ struct Table1Row {
   double E, nu;  // Table 1 (§4.6.3), as printed
 };
 
-// Rows whose ν lies inside materials/relations_2d.csv's range (0.22-0.49
-// measured, 0.21-0.49 by the fitted relation), from 5.4 to 106 GPa.
-const Table1Row kRows[] = {{5.4e9, 0.22}, {89e9, 0.26}, {106e9, 0.324}, {61e9, 0.38}};
+// Rows whose ν lies inside materials/relations_2d.csv's range (0.10-0.49 by
+// the fitted relation over K_T/K_nc 0.01-4), from 5.4 to 106 GPa.
+const Table1Row kRows[] = {{24e9, 0.11}, {20e9, 0.20}, {5.4e9, 0.22}, {89e9, 0.26}, {106e9, 0.324}, {61e9, 0.38}};
 constexpr int kSeeds = 4;
+constexpr int kFirstSeed = 4;  // the atlas's packings are seeds 1-3
 
 struct Measured {
   std::vector<double> E, nu;
@@ -64,13 +66,13 @@ struct Measured {
   }
 };
 
-// The compression test of `material` on packing seeds 1..kSeeds, through a sweep of the material itself.
+// The compression test of `material` on packing seeds kFirstSeed.., through a sweep of the material itself.
 Measured compression_on_seeds(const fs::path& dir, const fs::path& material) {
   const std::string lab = std::string(DEMLAB_SOURCE_DIR) + "/tests_lab/";
   std::ofstream(dir / "study.lua") << "return {\n"
                                    << "  protocols = { compression = '" << lab << "uniaxial_compression_2d.lua' },\n"
                                    << "  material = '" << material.string() << "',\n"
-                                   << "  samples = " << kSeeds << ", seed = 1,\n"
+                                   << "  samples = " << kSeeds << ", seed = " << kFirstSeed << ",\n"
                                    << "}\n";
   const auto [code, log] = shell(std::string(DEMLAB_BINARY) + " sweep " + (dir / "study.lua").string() + " --out " +
                                  (dir / "sweep").string() + " --jobs 2 --no-report --quiet");
@@ -126,18 +128,18 @@ TEST(EstimateLab, Table1RowsMeasuredByTheCompressionTest) {
                 dnu);
     worst_E = std::max(worst_E, std::abs(dE));
     worst_nu = std::max(worst_nu, std::abs(dnu));
-    EXPECT_LT(std::abs(dE), 0.15) << "E = " << row.E << ", nu = " << row.nu;
-    EXPECT_LT(std::abs(dnu), 0.10) << "E = " << row.E << ", nu = " << row.nu;
+    EXPECT_LT(std::abs(dE), 0.10) << "E = " << row.E << ", nu = " << row.nu;
+    EXPECT_LT(std::abs(dnu), 0.07) << "E = " << row.E << ", nu = " << row.nu;
     lnE_target.push_back(std::log(row.E)), lnE_measured.push_back(std::log(m.mean(m.E)));
     nu_target.push_back(row.nu), nu_measured.push_back(m.mean(m.nu));
   }
   const double slope_E = slope(lnE_target, lnE_measured), slope_nu = slope(nu_target, nu_measured);
   std::printf("  worst: E %.1f %%, nu %.3f; slopes measured/target: ln E %.3f, nu %.2f\n", 100 * worst_E, worst_nu,
               slope_E, slope_nu);
-  // ln E spans 3.0 over the rows, each mean's noise is 6 %/2: the slope's standard error is about 0.013.
+  // ln E spans 3.0 over the rows (sd 1.13), each mean's noise is 6 %/2: the slope's standard error is about 0.012.
   EXPECT_NEAR(slope_E, 1.0, 0.05);
-  // ν spans 0.16 (sd 0.061), each mean's noise 0.043/2: standard error about 0.18.
-  EXPECT_NEAR(slope_nu, 1.0, 0.45);
+  // ν spans 0.27 (sd 0.095), each mean's noise 0.043/2: standard error about 0.10.
+  EXPECT_NEAR(slope_nu, 1.0, 0.3);
 }
 
 TEST(EstimateLab, BadInputExits2BeforeAnyWork) {

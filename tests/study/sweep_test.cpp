@@ -311,13 +311,12 @@ TEST(Sweep, ResumeFromRefusesAnotherStudysOrADamagedTable) {
   EXPECT_FALSE(fs::exists(dir / "out" / "runs"));
 }
 
-// The committed table of the 2D atlas so far (tests_lab/studies/atlas_2d.lua
-// grows across sessions through it) still belongs to its study: every row is
-// the plan's, so a session can resume it; the runs it keeps are the ones its
-// complete columns mark, counted here from the file itself.
-TEST(Sweep, TheAtlasProgressTableResumesItsStudy) {
+// The shipped 2D relation table is its study's table (tests_lab/studies/atlas_2d.lua,
+// grown across sessions with --resume-from): every row is the plan's, and every one
+// of the 1,200 runs is complete, as its complete columns mark them.
+TEST(Sweep, TheShippedAtlasIsItsStudysCompleteTable) {
   const std::string study = std::string(DEMLAB_SOURCE_DIR) + "/tests_lab/studies/atlas_2d.lua";
-  const std::string table = std::string(DEMLAB_SOURCE_DIR) + "/tests_lab/studies/atlas_2d_progress.csv";
+  const std::string table = std::string(DEMLAB_SOURCE_DIR) + "/materials/relations_2d.csv";
   const auto rows = csv_rows(read_text(table));
   ASSERT_GT(rows.size(), 1u);
   int complete = 0;
@@ -328,8 +327,8 @@ TEST(Sweep, TheAtlasProgressTableResumesItsStudy) {
   const fs::path dir = scratch("atlas");
   const auto [code, log] = shell(sweep_cmd(study, dir / "out", "--dry-run --resume-from " + table));
   ASSERT_EQ(code, 0) << log;
-  EXPECT_THAT(log, HasSubstr("200 samples, " + std::to_string(1200 - complete) + " runs to do, 0 already complete, " +
-                             std::to_string(complete) + " kept from"));
+  EXPECT_EQ(complete, 1200);
+  EXPECT_THAT(log, HasSubstr("200 samples, 0 runs to do, 0 already complete, 1200 kept from"));
 }
 
 TEST(Sweep, MpiRanksGiveTheLocalTable) {

@@ -189,15 +189,17 @@ TEST(Estimate, TheShippedTableGivesWhatItsFitSays) {
   EstimateRequest r;
   r.E = 69e9, r.nu = 0.26;
   const Estimate e = estimate(r);
-  // By hand from the fitted coefficients: x = (ν − a0)/a1, K_nc = E/(b0 + b1 x), K_T = e^x K_nc.
-  const double x = (0.26 - e.table.a[0]) / e.table.a[1];
+  // The shipped atlas fits ν and E/K_nc as polynomials in x = ln(K_T/K_nc) and μ: evaluated forward at the
+  // estimate's own parameters they must give the targets back.
+  const double knc = e.params.at("knc");
+  const double x = std::log(e.params.at("kt") / knc);
   ASSERT_GT(x, e.table.x_lo);
   ASSERT_LT(x, e.table.x_hi);
-  const double knc = 69e9 / (e.table.b[0] + e.table.b[1] * x);
-  EXPECT_NEAR(e.params.at("knc"), knc, 1e-9 * knc);
-  EXPECT_NEAR(e.params.at("kt"), std::exp(x) * knc, 1e-9 * knc);
+  const std::vector<double> groups{x, 0.0, 0.0, e.params.at("mu")};
+  EXPECT_NEAR(e.table.a.at(groups), 0.26, 1e-9);
+  EXPECT_NEAR(e.table.b.at(groups) * knc, 69e9, 1e-9 * 69e9);
   EXPECT_NEAR(e.guess.nu_fit, 0.26, 1e-12);
-  EXPECT_EQ(e.params.at("mu"), 0.5);  // relations_2d.csv's mu
+  EXPECT_EQ(e.params.at("mu"), 0.5);  // the default material's μ, inside the atlas's 0.2-1
 }
 
 TEST(Estimate, BadInputIsNamedBeforeAnyWork) {

@@ -256,8 +256,22 @@ TEST(RelationTable, TheShippedTableLoads) {
   const std::string p = shipped_relation_table(2);
   ASSERT_FALSE(p.empty());
   const RelationTable t = load_relation_table(p, R, "cimne_bonded");
-  EXPECT_GE(t.rows, 12);
-  EXPECT_LT(t.a[1], 0.0);  // ν falls as K_T/K_nc rises (eq. 107)
+  // The 2D atlas (tests_lab/studies/atlas_2d.lua): 200 samples on 3 packings, every row with both tests,
+  // over the seed's decades of K_T/K_nc and with z and μ varied.
+  EXPECT_EQ(t.rows, 600);
+  EXPECT_EQ(t.samples, 200);
+  EXPECT_TRUE(t.varies_z);
+  EXPECT_TRUE(t.varies_mu);
+  EXPECT_LT(std::exp(t.x_lo), 0.011);
+  EXPECT_GT(std::exp(t.x_hi), 3.9);
+  // ν falls as K_T/K_nc rises (eq. 107); below K_T/K_nc ≈ 0.03 it levels off near 0.49, where the cubic's
+  // slope at the edge may take either sign.
+  const double span = t.x_hi - t.x_lo;
+  for (double mu : {t.mu_lo, t.mu_hi}) {
+    for (double x = t.x_lo + 0.25 * span; x <= t.x_hi + 1e-9; x += 0.25 * span)
+      EXPECT_LT(t.a.slope({x, 0.0, 0.0, mu}, kGroupX), 0.0) << "x = " << x << ", mu = " << mu;
+    EXPECT_GT(t.a.at({t.x_lo, 0.0, 0.0, mu}) - t.a.at({t.x_hi, 0.0, 0.0, mu}), 0.3) << "mu = " << mu;
+  }
   EXPECT_TRUE(t.extension.empty());
   // The moment-bond sweep: kr and mr varied, and σc/σt well beyond the plain table's.
   const std::string pm = shipped_relation_table(2, true);

@@ -8,14 +8,14 @@
 -- about 2,500) or with R_T/K_T above Gap_c fail, only warns. Each sample is
 -- loaded at its own R_n (the sweep's strength_scale). Run it with
 --   demlab sweep tests_lab/studies/atlas_2d.lua --out atlas_2d --jobs 2
--- (1,200 runs, hours: the same command again finishes what an interrupted one left).
--- Across working sessions, whose machines keep nothing but the repository, the
--- table so far is tests_lab/studies/atlas_2d_progress.csv (its `complete`
--- columns say which runs it holds); continue it with
+-- (the same command again finishes what an interrupted one left)
+-- (1,200 runs; 2 h 33 min on the two shared cores of the development machine,
+-- across three sessions). Its results.csv, complete, ships as
+-- materials/relations_2d.csv, the table calibrate and estimate start from in 2D.
+-- Across working sessions, whose machines keep nothing but the repository, a
+-- rerun continues from its table so far:
 --   demlab sweep tests_lab/studies/atlas_2d.lua --out atlas_2d --jobs 2 \
---     --resume-from tests_lab/studies/atlas_2d_progress.csv --stop-after MINUTES
--- and commit atlas_2d/results.csv over it; once every run is complete it is
--- materials/relations_2d.csv.
+--     --resume-from TABLE.csv --stop-after MINUTES
 return {
   name = "atlas_2d",
   protocols = { compression = "../uniaxial_compression_2d.lua", tension = "../uniaxial_tension_2d.lua" },
