@@ -4,10 +4,12 @@
 // one material (compression and tension runs, several seeds; envelope when a
 // compression among them was confined), or a set that varies micro parameters (relations).
 // A folder given as an input stands for the *.h5 files in it (a sweep's
-// output). Unreadable, incomplete or unextractable inputs are reported on
+// output); a .csv input is a sweep's results table, whose runs the seed
+// report reads without their run files (reports/results_table.hpp). Unreadable, incomplete or unextractable inputs are reported on
 // stderr and in the report, and skipped; the report fails only when no
 // usable run is left (or gnuplot is missing, or the folder cannot be written).
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -17,6 +19,7 @@
 #include "engine/core/error.hpp"
 #include "reports/gnuplot.hpp"
 #include "reports/report.hpp"
+#include "reports/results_table.hpp"
 
 namespace demlab::cli {
 namespace {
@@ -60,12 +63,16 @@ void print_kinds(std::ostream& os) {
 int cmd_report(int argc, char** argv) {
   namespace po = boost::program_options;
   std::vector<std::string> inputs, against;
-  std::string kind, out, label_a, label_b, window = "auto";
+  std::string kind, out, label_a, label_b, window = "auto", table_law;
+  int table_dim = 0;
+  double table_radius = NAN;
   ReportOptions options;
   CommandLine cl("report",
-                 "demlab report RUN.h5 [RUN.h5 ...] [--kind NAME] --out DIR\n\n"
+                 "demlab report RUN.h5 [RUN.h5 ...] [--kind NAME] --out DIR\n"
+                 "demlab report RESULTS.csv [RUN.h5 ...] [--kind seed] [--dim 2|3] --out DIR\n\n"
                  "Extracts macro properties from run files and draws a report (a folder as input stands\n"
-                 "for its *.h5 files).");
+                 "for its *.h5 files). A sweep's results.csv stands for the runs it holds, for the seed\n"
+                 "report: an atlas resumed across sessions keeps all its results there.");
   cl.add()("kind", po::value(&kind), "report kind (see below); default: run for one input (cutting or "
                                      "brazilian for such a run), material for several runs of one material (same law and micro "
                                      "parameters; seeds may differ), envelope when such runs include a confined compression, relations for a set "
@@ -80,6 +87,11 @@ int cmd_report(int argc, char** argv) {
        "bonds, or stress")
       ("min-r2", po::value(&options.extract.min_r2)->default_value(0.9, "0.9"),
        "least R² of the stress-strain fit for a linear part to count as linear")
+      ("dim", po::value(&table_dim), "the dimension of a results table's runs (2 or 3; default 2)")
+      ("law", po::value(&table_law), "the contact law a results table's parameter columns belong to (default "
+                                     "cimne_bonded)")
+      ("radius", po::value(&table_radius), "the mean particle radius of a results table's runs [m] (default: from its "
+                                           "knc_r_rn column, the sweep's reference radius)")
       ("width", po::value(&options.width)->default_value(900), "figure width [px]")
       ("height", po::value(&options.height)->default_value(600), "figure height [px]");
   cl.positional("input", &inputs, -1);
@@ -93,7 +105,17 @@ int cmd_report(int argc, char** argv) {
   if (options.width < 100 || options.height < 100)
     input_error("--width/--height ", options.width, "x", options.height, ": expected at least 100x100 px");
   options.extract.window = window_of(window);
-  const std::vector<std::string> files = expand(inputs), files_against = expand(against);
+  const std::vector<std::string> files_against = expand(against);
+  std::vector<std::string> files, tables;
+  for (const std::string& f : expand(inputs)) (is_results_table(f) ? tables : files).push_back(f);
+  if (tables.empty() && (table_dim != 0 || !table_law.empty() || std::isfinite(table_radius)))
+    input_error("--dim, --law and --radius describe a results table's runs: give a sweep's results.csv");
+  if (!tables.empty()) {
+    if (kind.empty()) kind = "seed";
+    if (kind != "seed")
+      input_error("--kind ", kind, ": a results table ('", tables.front(), "') holds properties, not series; it "
+                  "serves --kind seed, the other kinds need the run files");
+  }
   if (!kind.empty()) {
     const ReportInfo& info = find_report(kind);  // an unknown kind fails before any file is read
     if (info.sets == 2 && against.empty()) input_error("--kind ", kind, " needs a second set: --against RUN.h5 ...");
@@ -105,6 +127,16 @@ int cmd_report(int argc, char** argv) {
   req.out_dir = out;
   req.options = options;
   req.sets.push_back(load_run_set(label_a, files));
+  ResultsTableOptions table_options;
+  if (table_dim != 0) table_options.dim = table_dim;
+  if (!table_law.empty()) table_options.law = table_law;
+  table_options.radius = table_radius;
+  for (const std::string& t : tables) {
+    ResultsTableRuns tr = read_results_table(t, table_options);
+    RunSet& set = req.sets.back();
+    set.tabled.insert(set.tabled.end(), tr.runs.begin(), tr.runs.end());
+    set.tabled_notes.insert(set.tabled_notes.end(), tr.notes.begin(), tr.notes.end());
+  }
   // Without --kind the files say: compare with --against, else default_report_kind (reports/report.hpp).
   if (kind.empty()) kind = against.empty() ? default_report_kind(req.sets[0]) : "compare";
   const ReportInfo& info = find_report(kind);

@@ -29,6 +29,10 @@ struct RunSet {
   std::string label;                // "A", "B", or a name given by the user
   std::vector<RunRecord> runs;      // the readable runs, in the order given
   std::vector<SkippedRun> skipped;  // inputs left out, with the reason
+  // Runs read from sweeps' results tables (reports/results_table.hpp): their
+  // properties only, no series; the kinds that need no series take them (seed).
+  std::vector<RunProperties> tabled;
+  std::vector<std::string> tabled_notes;  // per table and protocol: rows read, rows without a result
 };
 
 // Reads each path with read_run_file; a file that cannot be read or is not a

@@ -261,7 +261,9 @@ ReportResult write_seed_report(const ReportRequest& req) {
   const RunSet& set = req.sets.at(0);
   ReportResult res;
   res.skipped = set.skipped;
-  const std::vector<RunProperties> props = extract_usable(set, req.options.extract, res.skipped);
+  std::vector<RunProperties> props = extract_set(set, req.options.extract, res.skipped);
+  props.insert(props.end(), set.tabled.begin(), set.tabled.end());
+  if (props.empty()) props = extract_usable(set, req.options.extract, res.skipped);  // names why none is usable
   res.runs_used = props.size();
   const SeedComparison cmp = compare_with_seed(props);
   if (cmp.compression_runs + cmp.tension_runs == 0)
@@ -281,7 +283,9 @@ ReportResult write_seed_report(const ReportRequest& req) {
   j["pairs"] = cmp.pairs;
   j["tolerance"] = kSeedTolerance;
   j["rows"] = seed_json(cmp);
-  j["notes"] = cmp.notes;
+  std::vector<std::string> notes = set.tabled_notes;
+  notes.insert(notes.end(), cmp.notes.begin(), cmp.notes.end());
+  j["notes"] = notes;
   j["skipped"] = skipped_json(res.skipped);
   nlohmann::json figs = nlohmann::json::array();
   for (const Figure& f : figures) figs.push_back(f.name + ".png");
@@ -300,7 +304,7 @@ ReportResult write_seed_report(const ReportRequest& req) {
   md += "## The seed's numbers beside demlab's\n\n" + md_seed_table(cmp) + "\n";
   md += "A row that differs is a finding to explain by experiment (another packing, specimen size or loading rate), "
         "not a test failure: docs/seed-comparison.md keeps the causes found so far.\n\n";
-  md += md_notes(cmp.notes);
+  md += md_notes(notes);
   md += md_figures(figures);
   finish_report(res, req.out_dir, j, md);
   return res;

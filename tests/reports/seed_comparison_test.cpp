@@ -3,10 +3,12 @@
 // (2ν − 1)⁴; σc R/R_n = 0.9 and σt R/R_n = 0.25 at its conditions): every
 // row must give the seed's number back, and a set moved off it must be
 // flagged. The local fit is checked on a plane, where it is exact.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -16,6 +18,7 @@
 #include "reports/gnuplot.hpp"
 #include "reports/relations.hpp"
 #include "reports/report.hpp"
+#include "reports/results_table.hpp"
 #include "reports/seed_comparison.hpp"
 #include "tests/reports/synthetic_run.hpp"
 
@@ -217,6 +220,103 @@ TEST(SeedReport, WritesTheTableAndTheFigures) {
   const std::string text((std::istreambuf_iterator<char>(md)), {});
   EXPECT_NE(text.find("The seed's numbers beside demlab's"), std::string::npos);
   fs::remove_all(dir);
+}
+
+// A set written as a sweep's results.csv (the columns study/sweep.cpp writes,
+// numbers as %.17g) and read back gives the same comparison, row for row:
+// the table is a complete stand-in for the run files of a seed report.
+std::string g17(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+std::filesystem::path write_results_table(const std::vector<RunProperties>& runs, const std::string& name) {
+  const auto path = std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()) + ".csv");
+  std::ofstream out(path);
+  out << "sample,packing,specimen_seed,knc_r_rn,knc,knt,kt,rn,rt,mu";
+  const char* run_cols[] = {"ok", "E_prime", "nu_prime", "E", "nu", "peak", "strain_at_peak", "elastic_limit_stress",
+                            "porosity", "complete"};
+  for (const char* label : {"compression", "tension"})
+    for (const char* c : run_cols) out << "," << label << "." << c;
+  out << "\n";
+  for (size_t k = 0; k + 1 < runs.size(); k += 2) {  // seed_like_set: compression then tension of one sample
+    const RunProperties& c = runs[k];
+    const auto& p = c.params;
+    out << k / 2 << ",0," << g17(c.seed) << "," << g17(p.at("knc") * c.mean_radius / p.at("rn"));
+    for (const char* n : {"knc", "knt", "kt", "rn", "rt", "mu"}) out << "," << g17(p.at(n));
+    for (const RunProperties* r : {&runs[k], &runs[k + 1]}) {
+      const bool comp = r->test == TestKind::compression;
+      const bool ok = comp || k != 0;  // the first tension row has no linear part: counted, not read
+      out << "," << (ok ? "1" : "0") << "," << g17(r->E_prime) << "," << g17(r->nu_prime) << "," << g17(r->E) << ","
+          << g17(r->nu) << "," << g17(comp ? -r->peak_stress : r->peak_stress) << "," << (comp ? "-0.001" : "0.0001")
+          << "," << g17(0.9 * r->peak_stress) << ",0.18,1";
+    }
+    out << "\n";
+  }
+  return path;
+}
+
+TEST(ResultsTable, ASetWrittenAsASweepTableGivesTheSameComparison) {
+  std::vector<RunProperties> runs = seed_like_set(200);
+  const auto path = write_results_table(runs, "demlab_seed_table");
+  const ResultsTableRuns t = read_results_table(path.string());
+  ASSERT_EQ(t.runs.size(), runs.size() - 1);
+  runs.erase(runs.begin() + 1);  // the tension run the table marks as without a result
+  ASSERT_EQ(t.notes.size(), 2u);
+  EXPECT_NE(t.notes[1].find("tension: 199 run(s) read, 1 row(s) without a result"), std::string::npos) << t.notes[1];
+  EXPECT_EQ(t.runs[0].test, TestKind::compression);
+  EXPECT_EQ(t.runs[1].test, TestKind::compression);  // row 0's tension was left out
+  EXPECT_EQ(t.runs[2].test, TestKind::tension);
+  EXPECT_NEAR(t.runs[0].mean_radius, kR, 1e-15);  // from knc_r_rn R_n / K_nc
+  EXPECT_EQ(t.runs[0].meta.at("porosity"), 0.18);
+  const SeedComparison a = compare_with_seed(runs), b = compare_with_seed(t.runs);
+  EXPECT_EQ(a.pairs, b.pairs);
+  EXPECT_EQ(a.pairs, 199u);
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  for (size_t k = 0; k < a.rows.size(); ++k) {
+    if (std::isnan(a.rows[k].demlab)) {
+      EXPECT_TRUE(std::isnan(b.rows[k].demlab)) << a.rows[k].id;
+      continue;
+    }
+    EXPECT_NEAR(b.rows[k].demlab, a.rows[k].demlab, 1e-9 * std::abs(a.rows[k].demlab)) << a.rows[k].id;
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(ResultsTable, BadTablesAreNamed) {
+  namespace fs = std::filesystem;
+  const fs::path p = fs::temp_directory_path() / ("demlab_bad_table_" + std::to_string(::getpid()) + ".csv");
+  auto fails = [&](const std::string& text, const ResultsTableOptions& o, const std::string& message) {
+    std::ofstream(p) << text;
+    EXPECT_THAT([&] { read_results_table(p.string(), o); }, ::testing::ThrowsMessage<InputError>(::testing::HasSubstr(message)))
+        << message;
+  };
+  const std::string head =
+      "specimen_seed,knc_r_rn,knc,knt,kt,rn,rt,mu,compression.ok,compression.E_prime,compression.nu_prime,compression.E,"
+      "compression.nu,compression.peak,compression.strain_at_peak,compression.elastic_limit_stress\n";
+  const std::string row = "1,1000,1e10,1e10,3e9,1e4,4e4,0.5,1,1e10,0.3,9e9,0.2,-3e7,-0.003,-2e7\n";
+  fails("a,b\n1,2\n", {}, "no '<protocol>.ok' column");
+  fails("compression.ok,specimen_seed\n1,1\n", {}, "no column 'compression.E_prime'");
+  fails(head + "1,1000,1e10,1e10,3e9,abc,4e4,0.5,1,1e10,0.3,9e9,0.2,-3e7,-0.003,-2e7\n", {}, "line 2 column 'rn': 'abc'");
+  fails(head + "1,1000\n", {}, "line 2: 2 cells, expected 16");
+  ResultsTableOptions three;
+  three.dim = 4;
+  fails(head + row, three, "--dim = 4, expected 2 or 3");
+  ResultsTableOptions bad_r;
+  bad_r.radius = -1;
+  fails(head + row, bad_r, "--radius = -1 m, expected > 0");
+  const std::string no_group =
+      "specimen_seed,knc,knt,kt,rn,rt,mu,compression.ok,compression.E_prime,compression.nu_prime,compression.E,"
+      "compression.nu,compression.peak,compression.strain_at_peak,compression.elastic_limit_stress\n";
+  fails(no_group + "1,1e10,1e10,3e9,1e4,4e4,0.5,1,1e10,0.3,9e9,0.2,-3e7,-0.003,-2e7\n", {}, "no column 'knc_r_rn'");
+  EXPECT_THAT([] { read_results_table("/nonexistent/results.csv"); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("cannot be read")));
+  std::ofstream(p) << head << row;
+  ResultsTableOptions given;
+  given.radius = 2e-3;
+  EXPECT_EQ(read_results_table(p.string(), given).runs.at(0).mean_radius, 2e-3);
+  fs::remove(p);
 }
 
 }  // namespace
