@@ -345,7 +345,7 @@ RelationTable load_relation_table(const std::string& path, double R, const std::
   if (t.varies_z) t.z_lo = z_lo, t.z_hi = z_hi;
   if (t.varies_mu) t.mu_lo = mu_lo, t.mu_hi = mu_hi;
   std::vector<int> elastic{kGroupX}, strength{kGroupY, kGroupX};
-  if (t.varies_z) strength.push_back(kGroupZ);
+  if (t.varies_z) elastic.push_back(kGroupZ), strength.push_back(kGroupZ);
   if (t.varies_mu) elastic.push_back(kGroupMu), strength.push_back(kGroupMu);
   for (size_t k = 0; k < ext.size(); ++k) {
     elastic.push_back(kGroupExtension + static_cast<int>(k));
@@ -399,6 +399,37 @@ std::vector<double> start_groups(const RelationTable& t, const LawParams& start,
 
 }  // namespace
 
+namespace {
+
+// The elastic half at a given z: x from ν, K_nc from E (KT from both).
+struct Elastic {
+  double x, knc;
+};
+
+Elastic invert_elastic(const RelationTable& t, double nu, double E, std::vector<double>& g, double z, bool& clamped) {
+  g[kGroupZ] = z;
+  const double x = solve_1d(
+      [&](double v) {
+        g[kGroupX] = v;
+        return t.a.at(g) - nu;
+      },
+      t.x_lo, t.x_hi, clamped);
+  g[kGroupX] = x;
+  const double e_k = t.b.at(g);
+  if (!(e_k > 0))
+    input_error("relation table '", t.path, "': the fitted E/K_nc (", e_k, ") is not positive at K_T/K_nc = ", std::exp(x));
+  return {x, E / e_k};
+}
+
+// z = ln(K_nc R/R_n) at the start's R_n (the elastic-only guess), within the table's range.
+double start_z(const RelationTable& t, double knc, double R, const LawParams& start, const std::string& rn) {
+  const auto it = start.find(rn);
+  const double z = it != start.end() && it->second > 0 ? std::log(knc * R / it->second) : 0.5 * (t.z_lo + t.z_hi);
+  return std::clamp(z, t.z_lo, t.z_hi);
+}
+
+}  // namespace
+
 FirstGuess first_guess(const RelationTable& t, const MaterialFile& m, const LawParams& start) {
   const MacroTargets& target = m.macro;
   FirstGuess out;
@@ -410,38 +441,19 @@ FirstGuess first_guess(const RelationTable& t, const MaterialFile& m, const LawP
       return r.at(g);
     };
   };
-  const auto nu_of_x = along(t.a, kGroupX);
-  const double x = solve_1d([&](double v) { return nu_of_x(v) - target.nu; }, t.x_lo, t.x_hi, out.clamped_kt);
-  std::tie(out.nu_lo, out.nu_hi) = extent(nu_of_x, t.x_lo, t.x_hi);
-  g[kGroupX] = x;
-  out.nu_fit = t.a.at(g);
-  out.nu_slope = t.a.slope(g, kGroupX);
-  const double e_k = t.b.at(g);
-  if (!(e_k > 0))
-    input_error("relation table '", t.path, "': the fitted E/K_nc (", e_k, ") is not positive at K_T/K_nc = ", std::exp(x));
   const CalibrationNames n = calibration_names(m.law);
-  LawParams p = start;
-  const double knc_knt = start.count(n.knc) && start.count(n.knt) ? start.at(n.knc) / start.at(n.knt) : 1.0;
-  const double knc = target.E / e_k;
-  p[n.knc] = knc;
-  p[n.knt] = knc / knc_knt;
-  p[n.kt] = std::exp(x) * knc;
-  out.kt_knc = std::exp(x);
-  out.params = p;
-  out.rt_rn = out.ratio_fit = out.ratio_lo = out.ratio_hi = NAN;
-  if (!std::isfinite(target.sigma_c) || !std::isfinite(target.tensile_strength())) return out;
-
-  // y from σc/σt at a given z; with z a group, z from σt: σt R/R_n = σt e^z / K_nc (R_n = K_nc R e^−z).
-  const double R = m.reference_radius, st = target.tensile_strength();
-  const double ln_ratio = std::log(target.sigma_c / st);
+  const double R = m.reference_radius;
+  const bool strengths = std::isfinite(target.sigma_c) && std::isfinite(target.tensile_strength());
+  const double st = strengths ? target.tensile_strength() : NAN;
+  const double ln_ratio = strengths ? std::log(target.sigma_c / st) : NAN;
   const auto ratio_of_y = along(t.c, kGroupY);
   auto y_at = [&](double z, bool& clamped) {
     g[kGroupZ] = z;
     return solve_1d([&](double v) { return ratio_of_y(v) - ln_ratio; }, t.y_lo, t.y_hi, clamped);
   };
-  bool clamped_z = false;
-  if (t.varies_z) {
-    const double z = solve_1d(
+  // z from σt at K_nc: σt R/R_n = σt e^z / K_nc (R_n = K_nc R e^−z), with y following σc/σt at each z.
+  auto z_of_strengths = [&](double knc, bool& clamped) {
+    return solve_1d(
         [&](double z) {
           bool c = false;
           g[kGroupY] = y_at(z, c);
@@ -449,9 +461,37 @@ FirstGuess first_guess(const RelationTable& t, const MaterialFile& m, const LawP
           const double s = t.d.at(g);
           return s > 0 ? std::log(s) - std::log(st / knc) - z : NAN;
         },
-        t.z_lo, t.z_hi, clamped_z);
-    g[kGroupZ] = z;
+        t.z_lo, t.z_hi, clamped);
+  };
+
+  // An atlas's ν and E/K_nc depend on z too, and z on K_nc: the two halves are
+  // solved in turn until z settles (its effect on E/K_nc is a few per cent per unit).
+  double z = t.varies_z ? 0.5 * (t.z_lo + t.z_hi) : 0.0;
+  bool clamped_z = false;
+  Elastic el = invert_elastic(t, target.nu, target.E, g, z, out.clamped_kt);
+  for (int pass = 0; t.varies_z && pass < 100; ++pass) {
+    const double z_new = strengths ? z_of_strengths(el.knc, clamped_z) : start_z(t, el.knc, R, start, n.rn);
+    const bool settled = std::abs(z_new - z) < 1e-12 * (1.0 + std::abs(z));
+    z = z_new;
+    el = invert_elastic(t, target.nu, target.E, g, z, out.clamped_kt);
+    if (settled) break;
   }
+  const double x = el.x, knc = el.knc;
+  g[kGroupX] = x, g[kGroupZ] = z;
+  std::tie(out.nu_lo, out.nu_hi) = extent(along(t.a, kGroupX), t.x_lo, t.x_hi);
+  g[kGroupX] = x;
+  out.nu_fit = t.a.at(g);
+  out.nu_slope = t.a.slope(g, kGroupX);
+  LawParams p = start;
+  const double knc_knt = start.count(n.knc) && start.count(n.knt) ? start.at(n.knc) / start.at(n.knt) : 1.0;
+  p[n.knc] = knc;
+  p[n.knt] = knc / knc_knt;
+  p[n.kt] = std::exp(x) * knc;
+  out.kt_knc = std::exp(x);
+  out.params = p;
+  out.rt_rn = out.ratio_fit = out.ratio_lo = out.ratio_hi = NAN;
+  if (!strengths) return out;
+
   const double y = y_at(g[kGroupZ], out.clamped_rt);
   g[kGroupY] = y;
   out.ratio_fit = std::exp(t.c.at(g));

@@ -5,8 +5,8 @@
 // Over the table's rows with a compression result and a tension peak, four
 // least-squares relations in the groups x = ln(K_T/K_nc), y = ln(R_T/R_n),
 // z = ln(K_nc R/R_n) and μ:
-//   ν                  = P_a(x, μ)                  (ν falls as K_T/K_nc rises, eq. 107)
-//   E / K_nc           = P_b(x, μ)                  (eq. 95–97)
+//   ν                  = P_a(x, z, μ)               (ν falls as K_T/K_nc rises, eq. 107)
+//   E / K_nc           = P_b(x, z, μ)               (eq. 95–97)
 //   ln(σc/σt)          = P_c(y, x, z, μ)            (the strength ratio, eq. 111–115)
 //   σt R / R_n         = P_d(y, x, z, μ)            (the strength scale)
 // each P a polynomial. A table of fewer than 100 rows (every table but the
@@ -14,9 +14,13 @@
 // from 100 rows z and μ enter where the rows vary them, and the degree is the lowest of 1–3 within 2 % of the best 10-fold
 // cross-validated error, folds by sample, so that the curvature of ν and the
 // strengths over the atlas's decades (K_T/K_nc 0.01–4) is followed and
-// noise is not. The relations are inverted in that order for the targets:
-// x from ν, K_nc from E, then y and z together from σc/σt and σt (R_n sets
-// z and σt R/R_n at once). Every group is clamped to the range the table
+// noise is not. z enters the elastic relations too: on the 2D atlas E/K_nc
+// reads 5 % above the x-μ fit at K_nc R/R_n ≈ 100 and 2–3 % below it from
+// 3,000 up (the modulus is read over a strain window that strong bonds
+// stretch). The relations are inverted in that order for the targets: x from
+// ν, K_nc from E, then y and z together from σc/σt and σt (R_n sets z and
+// σt R/R_n at once), the two halves in turn until z settles; without
+// strength targets z is the start's R_n's. Every group is clamped to the range the table
 // covers, so the guess never extrapolates; K_nc/K_nt is kept from the material.
 //
 // A table of a sweep that also varied the law's strength extension (e.g.
@@ -57,7 +61,7 @@ struct RelationTable {
   int samples = 0;  // their distinct samples (a sweep's rows are samples × packings)
   std::string size() const;  // "16 samples", or "200 samples × packings, 600 rows"
   // ν, E/K_nc, ln(σc/σt), σt R/R_n as above. At degree 1 the terms are
-  // 1, x, (μ), ln p_k... for a and b and 1, y, x, (z), (μ), ln p_k... for c and d.
+  // 1, x, (z), (μ), ln p_k... for a and b and 1, y, x, (z), (μ), ln p_k... for c and d.
   FittedRelation a, b, c, d;
   std::vector<std::string> extension;  // the extension parameters the table varies, in group order
   bool varies_z = false, varies_mu = false;

@@ -160,9 +160,9 @@ TEST(EstimateLab, BadInputExits2BeforeAnyWork) {
   }
   EXPECT_FALSE(fs::exists(out));  // nothing written
   // Outside the table's range: an estimate at its edge, a warning, exit 0.
-  const auto [code, text] = shell(estimate_cmd("--E 69e9 --nu 0.1"));
+  const auto [code, text] = shell(estimate_cmd("--E 69e9 --nu 0.05"));
   EXPECT_EQ(code, 0) << text;
-  EXPECT_THAT(text, ::testing::HasSubstr("warning: target nu = 0.1 lies outside the relations' range"));
+  EXPECT_THAT(text, ::testing::HasSubstr("warning: target nu = 0.05 lies outside the relations' range"));
 }
 
 }  // namespace

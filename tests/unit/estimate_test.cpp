@@ -187,17 +187,21 @@ TEST(Estimate, TheMaterialFileReadsBackAndIsWhatCalibrateStartsFrom) {
 
 TEST(Estimate, TheShippedTableGivesWhatItsFitSays) {
   EstimateRequest r;
-  r.E = 69e9, r.nu = 0.26;
+  r.E = 69e9, r.nu = 0.26, r.sigma_t = 9.3e6, r.sigma_c = 2.5 * 9.3e6;
   const Estimate e = estimate(r);
-  // The shipped atlas fits ν and E/K_nc as polynomials in x = ln(K_T/K_nc) and μ: evaluated forward at the
-  // estimate's own parameters they must give the targets back.
+  // The shipped atlas fits ν and E/K_nc as polynomials in x = ln(K_T/K_nc), z = ln(K_nc R/R_n) and μ:
+  // evaluated forward at the estimate's own parameters they must give the targets back.
   const double knc = e.params.at("knc");
-  const double x = std::log(e.params.at("kt") / knc);
+  const double x = std::log(e.params.at("kt") / knc), z = std::log(knc * 1e-3 / e.params.at("rn"));
   ASSERT_GT(x, e.table.x_lo);
   ASSERT_LT(x, e.table.x_hi);
-  const std::vector<double> groups{x, 0.0, 0.0, e.params.at("mu")};
+  ASSERT_GT(z, e.table.z_lo);
+  ASSERT_LT(z, e.table.z_hi);
+  const std::vector<double> groups{x, std::log(e.params.at("rt") / e.params.at("rn")), z, e.params.at("mu")};
   EXPECT_NEAR(e.table.a.at(groups), 0.26, 1e-9);
   EXPECT_NEAR(e.table.b.at(groups) * knc, 69e9, 1e-9 * 69e9);
+  EXPECT_NEAR(std::exp(e.table.c.at(groups)), 2.5, 1e-8);
+  EXPECT_NEAR(e.table.d.at(groups) * e.params.at("rn") / 1e-3, 9.3e6, 1e-8 * 9.3e6);
   EXPECT_NEAR(e.guess.nu_fit, 0.26, 1e-12);
   EXPECT_EQ(e.params.at("mu"), 0.5);  // the default material's μ, inside the atlas's 0.2-1
 }

@@ -143,12 +143,15 @@ TEST(RelationTable, ASweepOverTheExtensionFitsItsTerms) {
 // relation takes the lowest degree that fits (cross-validated), the groups z
 // and μ enter because the rows vary them, and the first guess inverts all of
 // them together to the parameters that made a target by hand.
-//   ν        = 0.2 − 0.06 x − 0.005 x² − 0.001 x³ − 0.03 μ   (falls over the whole x range)
-//   E/K_nc   = 0.6 + 0.12 x + 0.01 x² + 0.05 μ
+//   ν        = 0.2 − 0.06 x − 0.005 x² − 0.001 x³ + 0.004 (z − 7) − 0.03 μ   (falls over the whole x range)
+//   E/K_nc   = 0.6 + 0.12 x + 0.01 x² − 0.01 (z − 7) + 0.05 μ
+// (the elastic relations depend on z, and z on the K_nc they give: the guess solves them together)
 //   ln(σc/σt) = 1 + 0.3 y − 0.04 y² − 0.05 x + 0.02 z + 0.1 μ
 //   σt R/R_n = 0.3 + 0.02 y + 0.01 x − 0.015 z + 0.001 z²
-double nu3(double x, double mu) { return 0.2 - 0.06 * x - 0.005 * x * x - 0.001 * x * x * x - 0.03 * mu; }
-double ek3(double x, double mu) { return 0.6 + 0.12 * x + 0.01 * x * x + 0.05 * mu; }
+double nu3(double x, double z, double mu) {
+  return 0.2 - 0.06 * x - 0.005 * x * x - 0.001 * x * x * x + 0.004 * (z - 7) - 0.03 * mu;
+}
+double ek3(double x, double z, double mu) { return 0.6 + 0.12 * x + 0.01 * x * x - 0.01 * (z - 7) + 0.05 * mu; }
 double lr3(double x, double y, double z, double mu) { return 1.0 + 0.3 * y - 0.04 * y * y - 0.05 * x + 0.02 * z + 0.1 * mu; }
 double s3(double x, double y, double z) { return 0.3 + 0.02 * y + 0.01 * x - 0.015 * z + 0.001 * z * z; }
 
@@ -175,7 +178,7 @@ fs::path write_atlas(const std::string& name) {
       const double st = s3(x, y, z) * rn / R, sc = st * std::exp(lr3(x, y, z, mu));
       // tension.ok = 0 on one packing: a tension curve without a linear part still has its peak
       f << k << "," << j << "," << knc << "," << knc << "," << std::exp(x) * knc << "," << rn << "," << std::exp(y) * rn
-        << "," << mu << ",1," << ek3(x, mu) * knc << "," << nu3(x, mu) << "," << -sc << "," << (j != 1) << "," << st << "\n";
+        << "," << mu << ",1," << ek3(x, z, mu) * knc << "," << nu3(x, z, mu) << "," << -sc << "," << (j != 1) << "," << st << "\n";
     }
   }
   return p;
@@ -194,8 +197,8 @@ TEST(RelationTable, AnAtlasFitsItsCurvatureAndEveryGroup) {
   EXPECT_EQ(t.c.degree, 2);
   EXPECT_EQ(t.d.degree, 2);
   const std::vector<double> g{-1.3, 0.7, 6.1, 0.45};
-  EXPECT_NEAR(t.a.at(g), nu3(-1.3, 0.45), 1e-9);
-  EXPECT_NEAR(t.b.at(g), ek3(-1.3, 0.45), 1e-9);
+  EXPECT_NEAR(t.a.at(g), nu3(-1.3, 6.1, 0.45), 1e-9);
+  EXPECT_NEAR(t.b.at(g), ek3(-1.3, 6.1, 0.45), 1e-9);
   EXPECT_NEAR(t.c.at(g), lr3(-1.3, 0.7, 6.1, 0.45), 1e-9);
   EXPECT_NEAR(t.d.at(g), s3(-1.3, 0.7, 6.1), 1e-9);
   // dν/dx = −0.06 − 0.01 x − 0.003 x², by hand.
@@ -206,8 +209,8 @@ TEST(RelationTable, AnAtlasFitsItsCurvatureAndEveryGroup) {
   MaterialFile m;
   m.law = "cimne_bonded";
   m.reference_radius = R;
-  m.macro.nu = nu3(x, mu);
-  m.macro.E = ek3(x, mu) * knc;
+  m.macro.nu = nu3(x, z, mu);
+  m.macro.E = ek3(x, z, mu) * knc;
   m.macro.sigma_t = s3(x, y, z) * rn / R;
   m.macro.sigma_c = m.macro.sigma_t * std::exp(lr3(x, y, z, mu));
   const FirstGuess gs = first_guess(t, m, {{"knc", 1.0}, {"knt", 1.0}, {"mu", mu}});
@@ -220,8 +223,8 @@ TEST(RelationTable, AnAtlasFitsItsCurvatureAndEveryGroup) {
   EXPECT_FALSE(gs.clamped_kt || gs.clamped_rt || gs.clamped_mu || gs.clamped_rn);
   EXPECT_NEAR(gs.ratio_slope, 0.3 - 0.08 * y, 1e-8);
   // ν over the table's x range, at μ = 0.6: the cubic falls throughout, so its ends.
-  EXPECT_NEAR(gs.nu_hi, nu3(t.x_lo, mu), 1e-9);
-  EXPECT_NEAR(gs.nu_lo, nu3(t.x_hi, mu), 1e-9);
+  EXPECT_NEAR(gs.nu_hi, nu3(t.x_lo, z, mu), 1e-9);
+  EXPECT_NEAR(gs.nu_lo, nu3(t.x_hi, z, mu), 1e-9);
 
   // μ beyond the table's: the relations are taken at its edge, and said so.
   const FirstGuess high = first_guess(t, m, {{"knc", 1.0}, {"knt", 1.0}, {"mu", 1.5}});
@@ -232,7 +235,11 @@ TEST(RelationTable, AnAtlasFitsItsCurvatureAndEveryGroup) {
   m.macro.sigma_t /= 100, m.macro.sigma_c /= 100;
   const FirstGuess weak = first_guess(t, m, {{"knc", 1.0}, {"knt", 1.0}, {"mu", mu}});
   EXPECT_TRUE(weak.clamped_rn);
-  EXPECT_NEAR(weak.params.at("rn"), knc * R * std::exp(-t.z_hi), 1e-9 * rn);
+  // There the elastic relations are taken at z_hi too: ν and E come back from the hand polynomials at it.
+  const double knc_weak = weak.params.at("knc"), x_weak = std::log(weak.params.at("kt") / knc_weak);
+  EXPECT_NEAR(nu3(x_weak, t.z_hi, mu), m.macro.nu, 1e-9);
+  EXPECT_NEAR(ek3(x_weak, t.z_hi, mu) * knc_weak, m.macro.E, 1e-8 * m.macro.E);
+  EXPECT_NEAR(weak.params.at("rn"), knc_weak * R * std::exp(-t.z_hi), 1e-9 * rn);
 }
 
 TEST(RelationTable, BadTablesAreNamed) {
@@ -267,11 +274,12 @@ TEST(RelationTable, TheShippedTableLoads) {
   // ν falls as K_T/K_nc rises (eq. 107); below K_T/K_nc ≈ 0.03 it levels off near 0.49, where the cubic's
   // slope at the edge may take either sign.
   const double span = t.x_hi - t.x_lo;
-  for (double mu : {t.mu_lo, t.mu_hi}) {
-    for (double x = t.x_lo + 0.25 * span; x <= t.x_hi + 1e-9; x += 0.25 * span)
-      EXPECT_LT(t.a.slope({x, 0.0, 0.0, mu}, kGroupX), 0.0) << "x = " << x << ", mu = " << mu;
-    EXPECT_GT(t.a.at({t.x_lo, 0.0, 0.0, mu}) - t.a.at({t.x_hi, 0.0, 0.0, mu}), 0.3) << "mu = " << mu;
-  }
+  for (double z : {t.z_lo, 0.5 * (t.z_lo + t.z_hi), t.z_hi})
+    for (double mu : {t.mu_lo, t.mu_hi}) {
+      for (double x = t.x_lo + 0.25 * span; x <= t.x_hi + 1e-9; x += 0.25 * span)
+        EXPECT_LT(t.a.slope({x, 0.0, z, mu}, kGroupX), 0.0) << "x = " << x << ", z = " << z << ", mu = " << mu;
+      EXPECT_GT(t.a.at({t.x_lo, 0.0, z, mu}) - t.a.at({t.x_hi, 0.0, z, mu}), 0.3) << "z = " << z << ", mu = " << mu;
+    }
   EXPECT_TRUE(t.extension.empty());
   // The moment-bond sweep: kr and mr varied, and σc/σt well beyond the plain table's.
   const std::string pm = shipped_relation_table(2, true);
