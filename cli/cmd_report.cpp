@@ -64,7 +64,7 @@ int cmd_report(int argc, char** argv) {
   namespace po = boost::program_options;
   std::vector<std::string> inputs, against;
   std::string kind, out, label_a, label_b, window = "auto", table_law;
-  int table_dim = 0;
+  std::vector<int> table_dims;
   double table_radius = NAN;
   ReportOptions options;
   CommandLine cl("report",
@@ -87,7 +87,8 @@ int cmd_report(int argc, char** argv) {
        "bonds, or stress")
       ("min-r2", po::value(&options.extract.min_r2)->default_value(0.9, "0.9"),
        "least R² of the stress-strain fit for a linear part to count as linear")
-      ("dim", po::value(&table_dim), "the dimension of a results table's runs (2 or 3; default 2)")
+      ("dim", po::value(&table_dims), "the dimension of a results table's runs (2 or 3; default 2); repeated, one "
+                                      "per table in the order given (a 2D and a 3D atlas: --dim 2 --dim 3)")
       ("law", po::value(&table_law), "the contact law a results table's parameter columns belong to (default "
                                      "cimne_bonded)")
       ("radius", po::value(&table_radius), "the mean particle radius of a results table's runs [m] (default: from its "
@@ -108,8 +109,11 @@ int cmd_report(int argc, char** argv) {
   const std::vector<std::string> files_against = expand(against);
   std::vector<std::string> files, tables;
   for (const std::string& f : expand(inputs)) (is_results_table(f) ? tables : files).push_back(f);
-  if (tables.empty() && (table_dim != 0 || !table_law.empty() || std::isfinite(table_radius)))
+  if (tables.empty() && (!table_dims.empty() || !table_law.empty() || std::isfinite(table_radius)))
     input_error("--dim, --law and --radius describe a results table's runs: give a sweep's results.csv");
+  if (table_dims.size() > 1 && table_dims.size() != tables.size())
+    input_error("--dim given ", table_dims.size(), " times for ", tables.size(), " results table(s): give it once for "
+                "all, or once per table in their order");
   if (!tables.empty()) {
     if (kind.empty()) kind = "seed";
     if (kind != "seed")
@@ -128,10 +132,11 @@ int cmd_report(int argc, char** argv) {
   req.options = options;
   req.sets.push_back(load_run_set(label_a, files));
   ResultsTableOptions table_options;
-  if (table_dim != 0) table_options.dim = table_dim;
   if (!table_law.empty()) table_options.law = table_law;
   table_options.radius = table_radius;
-  for (const std::string& t : tables) {
+  for (size_t k = 0; k < tables.size(); ++k) {
+    if (!table_dims.empty()) table_options.dim = table_dims[table_dims.size() == 1 ? 0 : k];
+    const std::string& t = tables[k];
     ResultsTableRuns tr = read_results_table(t, table_options);
     RunSet& set = req.sets.back();
     set.tabled.insert(set.tabled.end(), tr.runs.begin(), tr.runs.end());

@@ -50,6 +50,7 @@ TEST(ReportTable, WhatATableCannotServeIsRefusedBeforeAnyWork) {
       {"run.h5 --dim 3", "--dim, --law and --radius describe a results table's runs"},
       {kAtlas + " --kind material", "--kind material: a results table"},
       {kAtlas + " --dim 4", "--dim = 4, expected 2 or 3"},
+      {kAtlas + " " + kAtlas + " --dim 2 --dim 2 --dim 3", "--dim given 3 times for 2 results table(s)"},
       {kAtlas + " --law hertz", "unknown contact law 'hertz'"},
       {kAtlas + " --radius -1", "--radius = -1 m, expected > 0"},
       {(dir / "missing.csv").string(), "missing.csv': cannot be read"},
