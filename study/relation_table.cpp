@@ -529,7 +529,7 @@ PlainReach plain_reach(int dim, double R, const std::string& law) {
     reach.source = shipped_relation_table(d);
     if (reach.source.empty()) continue;
     reach.ratio_max = load_relation_table(reach.source, R, law).ratio_max;
-    if (d != dim) reach.source += ", standing in for the 3D table that does not ship";
+    if (d != dim) reach.source += ", standing in for the table of the dimension, which does not ship";
     break;
   }
   return reach;

@@ -311,24 +311,35 @@ TEST(Sweep, ResumeFromRefusesAnotherStudysOrADamagedTable) {
   EXPECT_FALSE(fs::exists(dir / "out" / "runs"));
 }
 
-// The shipped 2D relation table is its study's table (tests_lab/studies/atlas_2d.lua,
-// grown across sessions with --resume-from): every row is the plan's, and every one
-// of the 1,200 runs is complete, as its complete columns mark them.
-TEST(Sweep, TheShippedAtlasIsItsStudysCompleteTable) {
-  const std::string study = std::string(DEMLAB_SOURCE_DIR) + "/tests_lab/studies/atlas_2d.lua";
-  const std::string table = std::string(DEMLAB_SOURCE_DIR) + "/materials/relations_2d.csv";
-  const auto rows = csv_rows(read_text(table));
-  ASSERT_GT(rows.size(), 1u);
-  int complete = 0;
-  for (const char* label : {"compression", "tension"}) {
-    const auto c = column(rows[0], std::string(label) + ".complete");
-    for (size_t k = 1; k < rows.size(); ++k) complete += rows[k][c] == "1";
+// The shipped relation tables are their studies' tables (tests_lab/studies/atlas_<dim>d.lua,
+// grown across sessions with --resume-from): every row is the plan's, and every run is
+// complete, as its complete columns mark them (2D: 200 samples x 3 packings x 2 tests,
+// 3D: 100 x 3 x 2).
+TEST(Sweep, TheShippedAtlasesAreTheirStudysCompleteTables) {
+  struct Atlas {
+    const char* study;
+    const char* table;
+    int samples, runs;
+  };
+  for (const Atlas& a : {Atlas{"atlas_2d.lua", "relations_2d.csv", 200, 1200},
+                         Atlas{"atlas_3d.lua", "relations_3d.csv", 100, 600}}) {
+    SCOPED_TRACE(a.table);
+    const std::string study = std::string(DEMLAB_SOURCE_DIR) + "/tests_lab/studies/" + a.study;
+    const std::string table = std::string(DEMLAB_SOURCE_DIR) + "/materials/" + a.table;
+    const auto rows = csv_rows(read_text(table));
+    ASSERT_GT(rows.size(), 1u);
+    int complete = 0;
+    for (const char* label : {"compression", "tension"}) {
+      const auto c = column(rows[0], std::string(label) + ".complete");
+      for (size_t k = 1; k < rows.size(); ++k) complete += rows[k][c] == "1";
+    }
+    const fs::path dir = scratch(std::string("atlas_") + a.study);
+    const auto [code, log] = shell(sweep_cmd(study, dir / "out", "--dry-run --resume-from " + table));
+    ASSERT_EQ(code, 0) << log;
+    EXPECT_EQ(complete, a.runs);
+    EXPECT_THAT(log, HasSubstr(std::to_string(a.samples) + " samples, 0 runs to do, 0 already complete, " +
+                               std::to_string(a.runs) + " kept from"));
   }
-  const fs::path dir = scratch("atlas");
-  const auto [code, log] = shell(sweep_cmd(study, dir / "out", "--dry-run --resume-from " + table));
-  ASSERT_EQ(code, 0) << log;
-  EXPECT_EQ(complete, 1200);
-  EXPECT_THAT(log, HasSubstr("200 samples, 0 runs to do, 0 already complete, 1200 kept from"));
 }
 
 TEST(Sweep, MpiRanksGiveTheLocalTable) {

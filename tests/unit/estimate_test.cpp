@@ -206,6 +206,26 @@ TEST(Estimate, TheShippedTableGivesWhatItsFitSays) {
   EXPECT_EQ(e.params.at("mu"), 0.5);  // the default material's μ, inside the atlas's 0.2-1
 }
 
+// The same in 3D, from the shipped 3D atlas (cylinders; stiffnesses in N/m, strengths in N).
+TEST(Estimate, TheShipped3DAtlasGivesWhatItsFitSays) {
+  EstimateRequest r;
+  r.E = 69e9, r.nu = 0.26, r.sigma_t = 9.3e6, r.sigma_c = 2.5 * 9.3e6, r.dim = 3;
+  const Estimate e = estimate(r);
+  EXPECT_NE(e.table.path.find("relations_3d.csv"), std::string::npos) << e.table.path;
+  const double knc = e.params.at("knc"), rn = e.params.at("rn");
+  const double x = std::log(e.params.at("kt") / knc), z = std::log(knc * 1e-3 / rn);
+  ASSERT_GT(x, e.table.x_lo);
+  ASSERT_LT(x, e.table.x_hi);
+  ASSERT_GT(z, e.table.z_lo);
+  ASSERT_LT(z, e.table.z_hi);
+  const std::vector<double> groups{x, std::log(e.params.at("rt") / rn), z, e.params.at("mu")};
+  EXPECT_NEAR(e.table.a.at(groups), 0.26, 1e-9);
+  EXPECT_NEAR(e.table.b.at(groups) * knc, 69e9, 1e-9 * 69e9);
+  EXPECT_NEAR(std::exp(e.table.c.at(groups)), 2.5, 1e-8);
+  EXPECT_NEAR(e.table.d.at(groups) * rn / 1e-3, 9.3e6, 1e-8 * 9.3e6);
+  EXPECT_FALSE(e.model.extended);  // 2.5 is within the 3D atlas's reach
+}
+
 TEST(Estimate, BadInputIsNamedBeforeAnyWork) {
   auto fails = [](auto edit, const std::string& message) {
     EstimateRequest r = by_hand();
@@ -228,9 +248,6 @@ TEST(Estimate, BadInputIsNamedBeforeAnyWork) {
   std::ofstream(garbled) << "knc,knt,kt,rn,rt,compression.ok,compression.E,compression.nu,compression.peak,tension.ok,"
                             "tension.peak\n1,1,0.5,abc,1,1,1,0.3,1,1,1\n";
   fails([&](EstimateRequest& r) { r.relations = garbled.string(); }, "line 2 column 'rn': 'abc' is not a number");
-  if (shipped_relation_table(3).empty())
-    fails([](EstimateRequest& r) { r.relations = "auto", r.dim = 3, r.sigma_c = r.sigma_t = NAN; },
-          "no relation table ships for 3D with the plain law");
 }
 
 }  // namespace

@@ -269,8 +269,8 @@ TEST(RelationTable, TheShippedTableLoads) {
   EXPECT_EQ(t.samples, 200);
   EXPECT_TRUE(t.varies_z);
   EXPECT_TRUE(t.varies_mu);
-  EXPECT_LT(std::exp(t.x_lo), 0.011);
-  EXPECT_GT(std::exp(t.x_hi), 3.9);
+  EXPECT_LT(std::exp(t.x_lo), 0.0104);  // one sample in each end stratum of 200 (e^±0.03 wide)
+  EXPECT_GT(std::exp(t.x_hi), 3.88);
   // ν falls as K_T/K_nc rises (eq. 107); below K_T/K_nc ≈ 0.03 it levels off near 0.49, where the cubic's
   // slope at the edge may take either sign.
   const double span = t.x_hi - t.x_lo;
@@ -294,7 +294,20 @@ TEST(RelationTable, TheShippedTableLoads) {
   EXPECT_EQ(t3.rows, 24);
   EXPECT_EQ(t3.extension, (std::vector<std::string>{"kr", "mr"}));
   EXPECT_LT(t3.a[1], 0.0);
-  EXPECT_TRUE(shipped_relation_table(3).empty());  // no plain 3D table ships yet
+  // The 3D atlas (tests_lab/studies/atlas_3d.lua, cylinders): 100 samples on 3 packings, over the 2D atlas's ranges.
+  const std::string pa3 = shipped_relation_table(3);
+  ASSERT_FALSE(pa3.empty());
+  const RelationTable a3 = load_relation_table(pa3, R, "cimne_bonded");
+  EXPECT_EQ(a3.rows, 300);
+  EXPECT_EQ(a3.samples, 100);
+  EXPECT_TRUE(a3.varies_z);
+  EXPECT_TRUE(a3.varies_mu);
+  EXPECT_TRUE(a3.extension.empty());
+  // A Latin hypercube of 100 over ln(0.01)..ln(4) puts a sample in each end stratum (e^±0.06 wide).
+  EXPECT_LT(std::exp(a3.x_lo), 0.0107);
+  EXPECT_GT(std::exp(a3.x_hi), 3.76);
+  const double z3 = 0.5 * (a3.z_lo + a3.z_hi), mu3 = 0.5 * (a3.mu_lo + a3.mu_hi);
+  EXPECT_GT(a3.a.at({a3.x_lo, 0.0, z3, mu3}) - a3.a.at({a3.x_hi, 0.0, z3, mu3}), 0.2);  // ν falls over the range
 }
 
 }  // namespace
