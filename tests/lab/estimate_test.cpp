@@ -1,5 +1,5 @@
 // `demlab estimate` end to end: for six rows of the monograph's Table 1
-// inside the shipped 2D atlas's ν range, the estimate (no iteration) is
+// inside the shipped 2D atlas's ν range (and two in 3D, at the end), the estimate (no iteration) is
 // written as a material file and measured by the virtual compression test
 // on four packing seeds the atlas never saw (4-7; its rows are on 1-3); how
 // far E and ν land from the row's targets is printed per row. Also: the
@@ -66,13 +66,16 @@ struct Measured {
   }
 };
 
-// The compression test of `material` on packing seeds kFirstSeed.., through a sweep of the material itself.
-Measured compression_on_seeds(const fs::path& dir, const fs::path& material) {
+// The compression test of `material` on `seeds` packing seeds from kFirstSeed, through a sweep of the
+// material itself; in 3D on the cylinders of the 3D atlas (and of calibrate --dim 3).
+Measured compression_on_seeds(const fs::path& dir, const fs::path& material, int dim = 2, int seeds = kSeeds) {
   const std::string lab = std::string(DEMLAB_SOURCE_DIR) + "/tests_lab/";
   std::ofstream(dir / "study.lua") << "return {\n"
-                                   << "  protocols = { compression = '" << lab << "uniaxial_compression_2d.lua' },\n"
+                                   << "  protocols = { compression = '" << lab << "uniaxial_compression_" << dim
+                                   << "d.lua' },\n"
+                                   << (dim == 3 ? "  set = { dim = 3, shape = 'cylinder' },\n" : "")
                                    << "  material = '" << material.string() << "',\n"
-                                   << "  samples = " << kSeeds << ", seed = " << kFirstSeed << ",\n"
+                                   << "  samples = " << seeds << ", seed = " << kFirstSeed << ",\n"
                                    << "}\n";
   const auto [code, log] = shell(std::string(DEMLAB_BINARY) + " sweep " + (dir / "study.lua").string() + " --out " +
                                  (dir / "sweep").string() + " --jobs 2 --no-report --quiet");
@@ -140,6 +143,35 @@ TEST(EstimateLab, Table1RowsMeasuredByTheCompressionTest) {
   EXPECT_NEAR(slope_E, 1.0, 0.05);
   // ν spans 0.27 (sd 0.095), each mean's noise 0.043/2: standard error about 0.10.
   EXPECT_NEAR(slope_nu, 1.0, 0.3);
+}
+
+// The same for 3D, on the shipped 3D atlas (cylinders cored from 1,000-sphere prisms; its packings are seeds
+// 1-3), two Table 1 rows on seeds 4-6, the test's mean over three. Between these cylinders E scatters by
+// sd ≈ 7 % and ν by sd ≈ 0.02 (measured here: 6.5 and 7 %, 0.012 and 0.027); with three packings behind the
+// table and three in the mean the expected error is sqrt(1/3 + 1/3) sd ≈ 5.7 % and 0.016, held to about twice.
+TEST(EstimateLab, Table1RowsMeasuredOnCylinders) {
+  const fs::path root = fs::temp_directory_path() / ("demlab_estimate_lab3_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  constexpr int kSeeds3 = 3;
+  for (const Table1Row& row : {Table1Row{89e9, 0.26}, Table1Row{24e9, 0.11}}) {
+    const fs::path dir = root / ("nu" + std::to_string(static_cast<int>(std::round(row.nu * 1000))));
+    fs::create_directories(dir);
+    const double st = row.E * 9.3e6 / 69e9, sc = 2.5 * st;
+    char args[256];
+    std::snprintf(args, sizeof args, "--dim 3 --E %.6g --nu %.6g --sigma-c %.6g --sigma-t %.6g -o %s", row.E, row.nu,
+                  sc, st, (dir / "estimate.json").c_str());
+    const auto [code, out] = shell(estimate_cmd(args));
+    ASSERT_EQ(code, 0) << out;
+    EXPECT_THAT(out, ::testing::HasSubstr("relations_3d.csv"));
+    EXPECT_THAT(out, ::testing::Not(::testing::HasSubstr("warning"))) << out;
+    const Measured m = compression_on_seeds(dir, dir / "estimate.json", 3, kSeeds3);
+    ASSERT_EQ(m.E.size(), static_cast<size_t>(kSeeds3));
+    const double dE = m.mean(m.E) / row.E - 1, dnu = m.mean(m.nu) - row.nu;
+    std::printf("  3D: E %6.1f GPa nu %.3f   E %6.1f ± %4.1f GPa, nu %.3f ± %.3f    E %+5.1f %%, nu %+.3f\n", row.E / 1e9,
+                row.nu, m.mean(m.E) / 1e9, m.sd(m.E) / 1e9, m.mean(m.nu), m.sd(m.nu), 100 * dE, dnu);
+    EXPECT_LT(std::abs(dE), 0.12) << "E = " << row.E << ", nu = " << row.nu;
+    EXPECT_LT(std::abs(dnu), 0.04) << "E = " << row.E << ", nu = " << row.nu;
+  }
 }
 
 TEST(EstimateLab, BadInputExits2BeforeAnyWork) {
