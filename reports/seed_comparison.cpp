@@ -261,11 +261,16 @@ void asymptote_ratio_row(SeedComparison& s) {
   }
   SeedRow r = row("asymptote_ratio", "(E_c/K_nc)/(E_c/K_nc − E_t/K_nt) of the asymptotes", "§4.6.4", 3.5, 3.6);
   r.estimator = "from the two asymptote rows";
-  if (c && t && std::isfinite(c->demlab) && std::isfinite(t->demlab) && c->demlab != t->demlab) {
+  if (!(c && t && std::isfinite(c->demlab) && std::isfinite(t->demlab))) {
+    r.skipped = "an asymptote row was not evaluated";
+  } else if (!(c->demlab > t->demlab)) {
+    // The reading needs the tension asymptote below the compression one, as the seed's; else the ratio is
+    // negative or infinite and says nothing of σc/σt.
+    r.skipped = cat("the tension asymptote (", num3(t->demlab), ") is not below the compression one (",
+                    num3(c->demlab), "): the reading does not apply");
+  } else {
     r.demlab = c->demlab / (c->demlab - t->demlab);
     r.points = std::min(c->points, t->points);
-  } else {
-    r.skipped = "an asymptote row was not evaluated";
   }
   s.rows.push_back(r);
 }

@@ -155,6 +155,21 @@ TEST(SeedComparison, ASetOffTheSeedIsFlagged) {
   EXPECT_NEAR(row(s, "KT_Kn_at_nu0.compression").demlab, 3.8945, 1e-9);  // K_T/K_nc against ν did not move
 }
 
+// §4.6.4's reading of the asymptotes, c/(c − t), needs the tension asymptote below the compression one: from
+// the two rows by hand when it is, and left unevaluated, with the reason, when a set's tension runs are stiffer.
+TEST(SeedComparison, TheAsymptoteRatioOnlyWhereTensionIsTheLowerAsymptote) {
+  const SeedComparison s = compare_with_seed(seed_like_set(200));
+  const double c = row(s, "E_Kn_asymptote.compression").demlab, t = row(s, "E_Kn_asymptote.tension").demlab;
+  ASSERT_GT(c, t);
+  EXPECT_NEAR(row(s, "asymptote_ratio").demlab, c / (c - t), 1e-12);
+  std::vector<RunProperties> stiff = seed_like_set(200);
+  for (RunProperties& r : stiff)
+    if (r.test == TestKind::tension) r.E *= 2.0, r.E_prime *= 2.0;
+  const SeedRow& ratio = row(compare_with_seed(stiff), "asymptote_ratio");
+  EXPECT_TRUE(std::isnan(ratio.demlab));
+  EXPECT_NE(ratio.skipped.find("is not below the compression one"), std::string::npos) << ratio.skipped;
+}
+
 TEST(SeedComparison, StrengthRowsOutsideTheSetSayWhy) {
   std::vector<RunProperties> runs;
   for (int i = 0; i < 50; ++i) {
