@@ -259,18 +259,18 @@ TEST(RelationTable, BadTablesAreNamed) {
               ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("no column 'rn'")));
 }
 
-TEST(RelationTable, TheShippedTableLoads) {
-  const std::string p = shipped_relation_table(2);
-  ASSERT_FALSE(p.empty());
-  const RelationTable t = load_relation_table(p, R, "cimne_bonded");
-  // The 2D atlas (tests_lab/studies/atlas_2d.lua): 200 samples on 3 packings, every row with both tests,
-  // over the seed's decades of K_T/K_nc and with z and μ varied.
-  EXPECT_EQ(t.rows, 600);
-  EXPECT_EQ(t.samples, 200);
+// A shipped atlas (tests_lab/studies/atlas_<dim>d.lua): `samples` Latin-hypercube samples on 3 packings,
+// every row with both tests, over the seed's decades of K_T/K_nc (0.01-4) with z and μ varied; the Latin
+// hypercube puts one sample in each end stratum, e^±(ln 400/samples) wide.
+void expect_atlas(const RelationTable& t, int samples) {
+  EXPECT_EQ(t.rows, 3 * samples);
+  EXPECT_EQ(t.samples, samples);
   EXPECT_TRUE(t.varies_z);
   EXPECT_TRUE(t.varies_mu);
-  EXPECT_LT(std::exp(t.x_lo), 0.0104);  // one sample in each end stratum of 200 (e^±0.03 wide)
-  EXPECT_GT(std::exp(t.x_hi), 3.88);
+  EXPECT_TRUE(t.extension.empty());
+  const double stratum = std::log(400.0) / samples;
+  EXPECT_LT(t.x_lo, std::log(0.01) + stratum);
+  EXPECT_GT(t.x_hi, std::log(4.0) - stratum);
   // ν falls as K_T/K_nc rises (eq. 107); below K_T/K_nc ≈ 0.03 it levels off near 0.49, where the cubic's
   // slope at the edge may take either sign.
   const double span = t.x_hi - t.x_lo;
@@ -280,7 +280,13 @@ TEST(RelationTable, TheShippedTableLoads) {
         EXPECT_LT(t.a.slope({x, 0.0, z, mu}, kGroupX), 0.0) << "x = " << x << ", z = " << z << ", mu = " << mu;
       EXPECT_GT(t.a.at({t.x_lo, 0.0, z, mu}) - t.a.at({t.x_hi, 0.0, z, mu}), 0.3) << "z = " << z << ", mu = " << mu;
     }
-  EXPECT_TRUE(t.extension.empty());
+}
+
+TEST(RelationTable, TheShippedTableLoads) {
+  const std::string p = shipped_relation_table(2);
+  ASSERT_FALSE(p.empty());
+  const RelationTable t = load_relation_table(p, R, "cimne_bonded");
+  expect_atlas(t, 200);
   // The moment-bond sweep: kr and mr varied, and σc/σt well beyond the plain table's.
   const std::string pm = shipped_relation_table(2, true);
   ASSERT_FALSE(pm.empty());
@@ -294,20 +300,10 @@ TEST(RelationTable, TheShippedTableLoads) {
   EXPECT_EQ(t3.rows, 24);
   EXPECT_EQ(t3.extension, (std::vector<std::string>{"kr", "mr"}));
   EXPECT_LT(t3.a[1], 0.0);
-  // The 3D atlas (tests_lab/studies/atlas_3d.lua, cylinders): 100 samples on 3 packings, over the 2D atlas's ranges.
+  // The 3D atlas (cylinders cored from the default prism).
   const std::string pa3 = shipped_relation_table(3);
   ASSERT_FALSE(pa3.empty());
-  const RelationTable a3 = load_relation_table(pa3, R, "cimne_bonded");
-  EXPECT_EQ(a3.rows, 300);
-  EXPECT_EQ(a3.samples, 100);
-  EXPECT_TRUE(a3.varies_z);
-  EXPECT_TRUE(a3.varies_mu);
-  EXPECT_TRUE(a3.extension.empty());
-  // A Latin hypercube of 100 over ln(0.01)..ln(4) puts a sample in each end stratum (e^±0.06 wide).
-  EXPECT_LT(std::exp(a3.x_lo), 0.0107);
-  EXPECT_GT(std::exp(a3.x_hi), 3.76);
-  const double z3 = 0.5 * (a3.z_lo + a3.z_hi), mu3 = 0.5 * (a3.mu_lo + a3.mu_hi);
-  EXPECT_GT(a3.a.at({a3.x_lo, 0.0, z3, mu3}) - a3.a.at({a3.x_hi, 0.0, z3, mu3}), 0.2);  // ν falls over the range
+  expect_atlas(load_relation_table(pa3, R, "cimne_bonded"), 100);
 }
 
 }  // namespace
