@@ -5,9 +5,10 @@
 // compression among them was confined), or a set that varies micro parameters (relations).
 // A folder given as an input stands for the *.h5 files in it (a sweep's
 // output); a .csv input is a sweep's results table, whose runs the seed
-// report reads without their run files (reports/results_table.hpp). Unreadable, incomplete or unextractable inputs are reported on
-// stderr and in the report, and skipped; the report fails only when no
-// usable run is left (or gnuplot is missing, or the folder cannot be written).
+// report reads without their run files (reports/results_table.hpp).
+// Unreadable, incomplete or unextractable inputs are reported on stderr and
+// in the report, and skipped; the report fails only when no usable run is
+// left (or gnuplot is missing, or the folder cannot be written).
 #include <algorithm>
 #include <cmath>
 #include <filesystem>

@@ -510,12 +510,14 @@ std::vector<RunProperties> extract_set(const RunSet& set, const ExtractOptions& 
 std::vector<RunProperties> extract_usable(const RunSet& set, const ExtractOptions& opt, std::vector<SkippedRun>& skipped,
                                           std::vector<const RunRecord*>* used) {
   std::vector<RunProperties> out = extract_set(set, opt, skipped, used);
-  if (out.empty()) {
-    std::string why;
-    for (const SkippedRun& s : skipped) why += "\n  " + s.path + ": " + s.reason;
-    input_error("no usable run among ", set.runs.size() + set.skipped.size(), " input(s):", why);
-  }
+  if (out.empty()) no_usable_run(set, skipped);
   return out;
+}
+
+[[noreturn]] void no_usable_run(const RunSet& set, const std::vector<SkippedRun>& skipped) {
+  std::string why;
+  for (const SkippedRun& s : skipped) why += "\n  " + s.path + ": " + s.reason;
+  input_error("no usable run among ", set.runs.size() + set.skipped.size(), " input(s):", why);
 }
 
 std::string attr_or_dash(const RunRecord& run, const char* key) {

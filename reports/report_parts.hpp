@@ -84,6 +84,8 @@ std::vector<RunProperties> extract_set(const RunSet& set, const ExtractOptions& 
 // extract_set, then InputError listing every skipped input with its reason when none is usable.
 std::vector<RunProperties> extract_usable(const RunSet& set, const ExtractOptions& opt, std::vector<SkippedRun>& skipped,
                                           std::vector<const RunRecord*>* used = nullptr);
+// That InputError: none of the set's inputs is usable, each skipped one with its reason.
+[[noreturn]] void no_usable_run(const RunSet& set, const std::vector<SkippedRun>& skipped);
 
 // The plugins (rows of the table in reports/registry.cpp).
 ReportResult write_run_report(const ReportRequest& request);

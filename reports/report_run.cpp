@@ -6,16 +6,6 @@
 #include "reports/specimen.hpp"
 
 namespace demlab::report {
-namespace {
-
-std::string no_usable_run(const RunSet& set, const std::vector<SkippedRun>& skipped) {
-  std::string why;
-  for (const SkippedRun& s : skipped) why += "\n  " + s.path + ": " + s.reason;
-  return cat("no usable run among ", set.runs.size() + set.skipped.size(), " input(s):", why);
-}
-
-}  // namespace
-
 ReportResult write_run_report(const ReportRequest& req) {
   const RunSet& set = req.sets.at(0);
   ReportResult res;
@@ -25,7 +15,7 @@ ReportResult write_run_report(const ReportRequest& req) {
                 " (use --kind relations for a set)");
   std::vector<const RunRecord*> used;
   const std::vector<RunProperties> props = extract_set(set, req.options.extract, res.skipped, &used);
-  if (props.empty()) input_error(no_usable_run(set, res.skipped));
+  if (props.empty()) no_usable_run(set, res.skipped);
   const RunProperties& p = props[0];
   const RunRecord& run = *used[0];
   res.runs_used = 1;

@@ -263,7 +263,7 @@ ReportResult write_seed_report(const ReportRequest& req) {
   res.skipped = set.skipped;
   std::vector<RunProperties> props = extract_set(set, req.options.extract, res.skipped);
   props.insert(props.end(), set.tabled.begin(), set.tabled.end());
-  if (props.empty()) props = extract_usable(set, req.options.extract, res.skipped);  // names why none is usable
+  if (props.empty()) no_usable_run(set, res.skipped);
   res.runs_used = props.size();
   const SeedComparison cmp = compare_with_seed(props);
   if (cmp.compression_runs + cmp.tension_runs == 0)

@@ -397,10 +397,6 @@ std::vector<double> start_groups(const RelationTable& t, const LawParams& start,
   return g;
 }
 
-}  // namespace
-
-namespace {
-
 // The elastic half at a given z: x from ν, K_nc from E (KT from both).
 struct Elastic {
   double x, knc;
