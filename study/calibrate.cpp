@@ -69,15 +69,27 @@ struct Secant {
   }
 };
 
-// The virtual tests through `demlab run`: the compression and tension runs
-// of one parameter set on every packing seed, all at once (o.jobs at a
-// time), one Macro per seed, a progress line per finished run.
+// The protocol file of one test (options resolved by check_calibration).
+const std::string& protocol_of(const CalibrationOptions& o, VirtualTest t) {
+  switch (t) {
+    case VirtualTest::compression: return o.compression_protocol;
+    case VirtualTest::tension: return o.tension_protocol;
+    case VirtualTest::brazilian: return o.brazilian_protocol;
+    case VirtualTest::confined: return o.confined_protocol;
+  }
+  return o.compression_protocol;
+}
+
+// The virtual tests through `demlab run`: the given tests of one parameter
+// set on every packing seed, all at once (o.jobs at a time), one Macro per
+// seed, a progress line per finished run.
 struct Runner {
   const MaterialFile& material;
   const CalibrationOptions& o;
   std::string dir;
 
-  std::vector<Macro> operator()(const LawParams& params, const std::string& tag) const {
+  std::vector<Macro> operator()(const LawParams& params, const std::string& tag,
+                                const std::vector<VirtualTest>& tests) const {
     MaterialFile m = material;
     m.name = material.name + "_" + tag;
     (o.dim == 3 ? m.params_3d : m.params) = params;
@@ -87,8 +99,6 @@ struct Runner {
     std::vector<Job> jobs;
     std::vector<std::string> what;  // "seed 2 tension", for the progress lines
     const std::string exe = o.demlab_exe.empty() ? self_executable() : o.demlab_exe;
-    const std::vector<VirtualTest> tests = calibration_tests(material.macro);
-    const std::vector<std::string> protocols = calibration_protocols(o, material.macro);
     for (int s = 0; s < o.seeds; ++s) {
       const std::string seed = std::to_string(o.seed + s);
       const std::string stem = (fs::path(dir) / "runs" / (tag + "_seed" + seed)).string();
@@ -97,7 +107,7 @@ struct Runner {
         std::string& run = run_of(out[s], tests[k]);
         run = stem + "_" + name + ".h5";
         Job j;
-        j.argv = {exe, "run", protocols[k], "--material", mat, "--seed", seed, "--out", run};
+        j.argv = {exe, "run", protocol_of(o, tests[k]), "--material", mat, "--seed", seed, "--out", run};
         // every iteration tests another material on the same packings: compact each seed once
         if (!o.set.count("packing_cache"))
           j.argv.insert(j.argv.end(), {"--set", "packing_cache=" + (fs::path(dir) / "packings").string()});
@@ -168,19 +178,22 @@ struct Runner {
                       jobs[k].lock_path, "; another calibration into the same folder?)");
         else if (results[k].exit_code != 0)
           input_error("virtual test failed (exit ", results[k].exit_code, "), see ", jobs[k].log_path);
-      const RunProperties c = extract(read_run_file(out.compression_run));
-      out.E = c.E;
-      out.nu = c.nu;
-      out.sigma_c = c.peak_stress;
+      if (!out.compression_run.empty()) {
+        const RunProperties c = extract(read_run_file(out.compression_run));
+        out.E = c.E;
+        out.nu = c.nu;
+        out.sigma_c = c.peak_stress;
+      }
       if (!out.tension_run.empty()) {
         const RunProperties t = extract(read_run_file(out.tension_run));
         out.sigma_t = t.peak_stress;
         out.E_tension = t.E;
       }
       // σt,BTS = 2 F_max/(π D t) as the protocol records it (lua/demlab/brazilian.lua)
-      if (!out.brazilian_run.empty()) out.sigma_t_brazilian = read_run_file(out.brazilian_run).meta_or_nan("sigma_t_bts");
+      out.sigma_t_brazilian =
+          out.brazilian_run.empty() ? NAN : read_run_file(out.brazilian_run).meta_or_nan("sigma_t_bts");
       if (!out.confined_run.empty()) collect_confined(out);
-      out.ok = out.E > 0 && out.sigma_c > 0 && (out.tension_run.empty() || out.sigma_t > 0) &&
+      out.ok = (out.compression_run.empty() || (out.E > 0 && out.sigma_c > 0)) && (out.tension_run.empty() || out.sigma_t > 0) &&
                (out.brazilian_run.empty() || out.sigma_t_brazilian > 0);
       if (!out.ok) out.error = "non-positive modulus or strength";
       if (out.ok && !out.confined_run.empty() && !(std::isfinite(out.friction_angle) && std::isfinite(out.hoek_brown_mi))) {
@@ -310,7 +323,8 @@ class Calibration {
         n_(calibration_names(material.law)), start_(std::chrono::steady_clock::now()), tests_(tests) {
     res_.report_dir = report_dir_of(material, o);
     has_Et_ = std::isfinite(t_.E_tension) && t_.E_tension > 0;
-    tests_per_seed_ = static_cast<int>(calibration_tests(t_).size());
+    tests_per_seed_ = static_cast<int>(calibration_tests(t_, false).size());
+    reported_tests_ = calibration_tests(t_, true);
     has_bts_ = std::isfinite(t_.sigma_t_brazilian);
     // The primary tensile target steps R_n; with both given the Brazilian one is reported beside it.
     tensile_ = std::isfinite(t_.sigma_t) ? &Macro::sigma_t : &Macro::sigma_t_brazilian;
@@ -329,7 +343,9 @@ class Calibration {
     first_guess();
     for (const char* sub : {"materials", "runs"}) fs::create_directories(fs::path(res_.report_dir) / sub);
     iterate();
-    report(choose());
+    CalibrationStep& best = choose();
+    measure_reported(best);
+    report(best);
     return std::move(res_);
   }
 
@@ -393,7 +409,8 @@ class Calibration {
         std::to_string(o_.seeds) + " packing seed(s), their mean matched");
     if (has_bts_)
       say("tensile target stepping R_n: " + res_.tensile_primary +
-          (std::isfinite(t_.sigma_t) ? " (the direct one; sigma_t_brazilian is measured and reported beside it)"
+          (std::isfinite(t_.sigma_t) ? " (the direct one; sigma_t_brazilian is measured on the chosen iteration and "
+                                       "reported beside it)"
                                      : " (by the Brazilian test; no direct tension test is run)"));
     if (friction_)
       say("friction target stepping " + mu_ + ": " + friction_.key + " = " + fmt(friction_.target) +
@@ -401,10 +418,12 @@ class Calibration {
           fmt(o_.confinement_ratio * t_.sigma_c) + " Pa" +
           (friction_other_ ? std::string(" (") + friction_other_.key + " is measured and reported beside it)" : ""));
     say(std::string(" it      knc        kt/knc   rt/rn    rn          E [Pa]      nu      sigma_c     sigma_t   ") +
-        (has_bts_ ? " sigma_t,BTS" : "") + (friction_ ? "    mu    " + friction_column() : "") + " tests");
+        (bts_stepped() ? " sigma_t,BTS" : "") + (friction_ ? "    mu    " + friction_column() : "") + " tests");
     const int per_iteration = tests_per_seed_ * o_.seeds;
+    // the reported-only tests' run on the chosen iteration is kept in the budget from the start
+    const int reserved = static_cast<int>(reported_tests_.size()) * o_.seeds;
     bool stopped = false;
-    for (int it = 0; tests_run_ + per_iteration <= o_.max_tests; ++it)
+    for (int it = 0; tests_run_ + per_iteration + reserved <= o_.max_tests; ++it)
       if (!step(it)) {
         stopped = true;
         break;
@@ -426,14 +445,14 @@ class Calibration {
 
   // One iteration: the virtual tests of p_, then the next p_. false: stop.
   bool step(int it) {
-    CalibrationStep step{it, p_, {}, tests_(p_, "it" + std::to_string(it))};
+    CalibrationStep step{it, p_, {}, tests_(p_, "it" + std::to_string(it), calibration_tests(t_, false))};
     tests_run_ += tests_per_seed_ * o_.seeds;
     step.measured = mean_of(step.seeds);
     const Macro& m = step.measured;
     res_.steps.push_back(step);
     const double kt_knc = n_.kt_knc(p_), rt_rn = n_.rt_rn(p_);
     char line[256], bts[32] = "", friction[48] = "";
-    if (has_bts_) std::snprintf(bts, sizeof bts, "  %10.4g", m.sigma_t_brazilian);
+    if (bts_stepped()) std::snprintf(bts, sizeof bts, "  %10.4g", m.sigma_t_brazilian);
     if (friction_) std::snprintf(friction, sizeof friction, "  %6.4f  %7.4g", p_.at(mu_), m.*friction_.value);
     std::snprintf(line, sizeof line, "%3d  %10.4g  %7.4f  %7.4f  %10.4g  %10.4g  %6.4f  %10.4g  %10.4g%s%s  %3d", it,
                   p_.at(n_.knc), kt_knc, rt_rn, p_.at(n_.rn), m.E, m.nu, m.sigma_c, m.sigma_t, bts, friction,
@@ -586,10 +605,10 @@ class Calibration {
   }
 
   // The best iterate, by the worst normalised error over the targets still in reach.
-  const CalibrationStep& choose() {
-    const CalibrationStep* best = nullptr;
+  CalibrationStep& choose() {
+    CalibrationStep* best = nullptr;
     double best_score = 1e300;
-    for (const auto& s : res_.steps) {
+    for (auto& s : res_.steps) {
       if (!s.measured.ok) continue;
       const Macro& m = s.measured;
       double score = std::max(std::abs(m.E / t_.E - 1) / o_.tol_E,
@@ -610,11 +629,40 @@ class Calibration {
     return *best;
   }
 
+  // The tests that only report a target (the Brazilian beside a direct σt)
+  // change no step and no choice, so they run once, on the chosen
+  // parameters' packings: 3 of concrete's 9 tests an iteration in 3D, 60 %
+  // of its time (bench/RESULTS.md). A seed whose test fails leaves that
+  // target out of its mean, named in the messages; the seed's other targets stand.
+  void measure_reported(CalibrationStep& best) {
+    if (reported_tests_.empty()) return;
+    std::string names;
+    for (VirtualTest t : reported_tests_) names += std::string(names.empty() ? "" : ", ") + test_name(t);
+    say("the " + names + " test" + (reported_tests_.size() > 1 ? "s" : "") + " of the chosen iteration " +
+        std::to_string(best.iteration) + ", on every seed (reported beside the targets, not stepped)");
+    const std::vector<Macro> extra = tests_(best.params, "it" + std::to_string(best.iteration), reported_tests_);
+    tests_run_ += static_cast<int>(reported_tests_.size()) * o_.seeds;
+    res_.virtual_tests = tests_run_;
+    for (size_t s = 0; s < best.seeds.size() && s < extra.size(); ++s) {
+      Macro& seed = best.seeds[s];
+      seed.brazilian_run = extra[s].brazilian_run;
+      seed.sigma_t_brazilian = extra[s].ok ? extra[s].sigma_t_brazilian : NAN;
+      if (!extra[s].ok)
+        res_.messages.push_back("seed " + std::to_string(o_.seed + static_cast<int>(s)) + ": the " + names +
+                                " test gave no result: " + extra[s].error);
+    }
+    best.measured = mean_of(best.seeds);
+    if (std::isfinite(best.measured.sigma_t_brazilian)) say("  sigma_t,BTS = " + fmt(best.measured.sigma_t_brazilian) + " Pa");
+  }
+
+  // Whether σt,BTS is measured every iteration (it steps R_n), not only on the chosen one.
+  bool bts_stepped() const { return has_bts_ && tensile_ == &Macro::sigma_t_brazilian; }
+
   // Mean and spread over the seeds of one target, from the chosen iteration's runs.
   TargetResult stats(double Macro::*get, const char* key, double target, bool relative, double tol) const {
     std::vector<double> v;
     for (const Macro& m : res_.final_runs)
-      if (m.ok) v.push_back(m.*get);
+      if (m.ok && std::isfinite(m.*get)) v.push_back(m.*get);
     TargetResult r{key, target, 0, 0, 0, tol, false};
     if (v.empty()) return r;
     for (double x : v) r.mean += x / v.size();
@@ -715,7 +763,8 @@ class Calibration {
   CalibrationResult res_;
   const VirtualTests& tests_;
   int tests_run_ = 0;
-  int tests_per_seed_ = 2;
+  int tests_per_seed_ = 2;                    // the tests each iteration runs per seed
+  std::vector<VirtualTest> reported_tests_;   // run once on the chosen iteration (reports_only)
   bool has_bts_ = false;
   double Macro::*tensile_ = &Macro::sigma_t;  // the primary tensile measurement
   LawParams p_;
@@ -816,11 +865,7 @@ CalibrationOptions check_calibration(const MaterialFile& material, const Calibra
 
 std::vector<std::string> calibration_protocols(const CalibrationOptions& o, const MacroTargets& targets) {
   std::vector<std::string> out;
-  for (VirtualTest t : calibration_tests(targets))
-    out.push_back(t == VirtualTest::compression ? o.compression_protocol
-                  : t == VirtualTest::tension   ? o.tension_protocol
-                  : t == VirtualTest::brazilian ? o.brazilian_protocol
-                                                : o.confined_protocol);
+  for (VirtualTest t : calibration_tests(targets)) out.push_back(protocol_of(o, t));
   return out;
 }
 

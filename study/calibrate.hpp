@@ -72,7 +72,7 @@ struct Macro {
   bool ok = false;
   std::string error;
   std::string compression_run, tension_run;
-  double sigma_t_brazilian = 0;  // σt,BTS of the Brazilian run (its meta.sigma_t_bts)
+  double sigma_t_brazilian = 0;  // σt,BTS of the Brazilian run (its meta.sigma_t_bts); NaN: not run (see reports_only)
   std::string brazilian_run;
   // The confined run's peak σ1 at its σ3 (meta.confinement), both positive,
   // and the envelope through it and the uniaxial peak (reports/envelope.hpp).
@@ -133,10 +133,12 @@ std::vector<std::string> calibration_protocols(const CalibrationOptions& resolve
 // best iterate and the calibrated material file (study/calibrate.cpp).
 CalibrationResult calibrate(const MaterialFile& material, const CalibrationOptions& options);
 
-// The virtual tests of one parameter set: one Macro per packing seed, in
-// seed order. calibrate() runs `demlab run` on the two protocols; a test of
-// the search logic passes a model of the material instead.
-using VirtualTests = std::function<std::vector<Macro>(const LawParams& params, const std::string& tag)>;
+// The virtual tests `tests` of one parameter set: one Macro per packing
+// seed, in seed order, holding what those tests measure (the rest stays as
+// Macro's defaults). calibrate() runs `demlab run` on their protocols; a test
+// of the search logic passes a model of the material instead.
+using VirtualTests = std::function<std::vector<Macro>(const LawParams& params, const std::string& tag,
+                                                      const std::vector<VirtualTest>& tests)>;
 CalibrationResult calibrate(const MaterialFile& material, const CalibrationOptions& options, const VirtualTests& tests);
 
 // "  [3/6] seed 2 tension done in 12 s, ETA 25 s": the progress line of one

@@ -228,11 +228,12 @@ Figure convergence_figure(const CalibrationResult& res) {
     PlotSeries each{"", {}, {},  // no legend entry: the title says what open symbols are
                     "points pt 6 ps 0.9 lc rgb '" + std::string(l.colour) + "'"};
     for (const CalibrationStep& s : res.steps) {
-      if (!s.measured.ok) continue;
+      // not ok: the iteration failed; not finite: its test did not run (a reported-only target)
+      if (!s.measured.ok || !std::isfinite(s.measured.*l.value)) continue;
       mean.x.push_back(s.iteration);
       mean.y.push_back(normalised_error(r, s.measured.*l.value));
       for (const Macro& m : s.seeds) {
-        if (!m.ok) continue;
+        if (!m.ok || !std::isfinite(m.*l.value)) continue;
         each.x.push_back(s.iteration);
         each.y.push_back(normalised_error(r, m.*l.value));
       }
@@ -426,8 +427,9 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
   }
   if (bts)
     md << "\nTensile strength: R_n is stepped by `" << res.tensile_primary << "` ("
-       << (res.tensile_primary == "sigma_t" ? "the direct tension test; the Brazilian σt,BTS = 2F_max/(πDt) is measured "
-                                              "on the same packings and reported beside it"
+       << (res.tensile_primary == "sigma_t" ? "the direct tension test; the Brazilian σt,BTS = 2F_max/(πDt), which "
+                                              "steps nothing, is measured once, on the chosen iteration's packings, "
+                                              "and reported beside it"
                                             : "the Brazilian test, σt,BTS = 2F_max/(πDt); no direct tension test is run")
        << ").\n";
   if (friction)
@@ -459,7 +461,7 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
        << g4(n.rt_rn(s.params)) << " | " << g4(s.params.at(n.rn)) << " | ";
     if (s.measured.ok)
       md << g4(s.measured.E) << " | " << g4(s.measured.nu) << " | " << g4(s.measured.sigma_c) << " | " << g4(s.measured.sigma_t)
-         << (bts ? " | " + g4(s.measured.sigma_t_brazilian) : "")
+         << (bts ? " | " + (std::isfinite(s.measured.sigma_t_brazilian) ? g4(s.measured.sigma_t_brazilian) : "not run") : "")
          << (friction ? " | " + g4(s.params.at(res.friction_parameter)) + " | " + g4(s.measured.sigma_1_confined) + " at " +
                             g4(s.measured.sigma_3_confined) + " | " + g4(s.measured.friction_angle) + " | " +
                             g4(s.measured.hoek_brown_mi)

@@ -69,4 +69,19 @@ inline std::vector<VirtualTest> calibration_tests(const MacroTargets& t) {
   return out;
 }
 
+// Whether a test only reports a target the search does not step: the
+// Brazilian test beside a direct sigma_t (R_n follows the direct one). Such
+// a test runs once, on the chosen iteration, not on every iteration.
+inline bool reports_only(const MacroTargets& t, VirtualTest test) {
+  return test == VirtualTest::brazilian && std::isfinite(t.sigma_t);
+}
+
+// The tests every iteration runs, or (reported = true) those run once on the chosen iteration.
+inline std::vector<VirtualTest> calibration_tests(const MacroTargets& t, bool reported) {
+  std::vector<VirtualTest> out;
+  for (VirtualTest test : calibration_tests(t))
+    if (reports_only(t, test) == reported) out.push_back(test);
+  return out;
+}
+
 }  // namespace demlab

@@ -207,6 +207,47 @@ TEST(Calibrate, ABrazilianTargetIsMatchedByTheBrazilianTest) {
   EXPECT_NEAR(rn1 / expected, 1.0, 1e-9);
 }
 
+// Both tensile targets: R_n follows the direct σt, so the Brazilian test,
+// which steps nothing, runs once, on the chosen iteration's packing, after
+// the search; the budget of 5 holds two iterations of compression and
+// tension and that one Brazilian test. Its σt,BTS is worked out here from
+// its run file alone.
+TEST(Calibrate, BesideADirectTargetTheBrazilianTestRunsOnceOnTheChosenIteration) {
+  const fs::path dir = scratch("brazilian_reported");
+  MaterialFile m = synthetic_truth();
+  m.macro = {4e10, 0.2, 3e7, 8e6, NAN};
+  m.macro.sigma_t_brazilian = 1.2e7;
+  CalibrationOptions o = small_options(dir);
+  o.max_tests = 5;
+  o.extension = ExtensionMode::off;
+  const CalibrationResult res = calibrate(m, o);
+  ASSERT_EQ(res.steps.size(), 2u);
+  EXPECT_EQ(res.virtual_tests, 5);
+  EXPECT_EQ(res.tensile_primary, "sigma_t");
+  std::vector<std::string> brazilian;
+  for (const auto& e : fs::directory_iterator(dir / "runs"))
+    if (e.path().extension() == ".h5" && e.path().filename().string().find("_brazilian") != std::string::npos)
+      brazilian.push_back(e.path().filename().string());
+  const std::string chosen_tag = "it" + std::to_string(res.chosen_iteration);
+  EXPECT_EQ(brazilian, (std::vector<std::string>{chosen_tag + "_seed1_brazilian.h5"}));
+  for (const CalibrationStep& step : res.steps) {
+    ASSERT_TRUE(step.measured.ok) << step.measured.error;
+    EXPECT_EQ(std::isfinite(step.measured.sigma_t_brazilian), step.iteration == res.chosen_iteration)
+        << "iteration " << step.iteration;
+  }
+  const Macro& seed = res.steps.at(res.chosen_iteration).seeds.at(0);
+  const RunRecord rec = read_run_file(seed.brazilian_run);
+  ASSERT_TRUE(rec.complete());
+  const auto& F = rec.column("force");
+  const double D = rec.number_attr("meta.diameter"), t = rec.number_attr("meta.thickness");
+  const double sigma_bts = 2 * *std::max_element(F.begin(), F.end()) / (M_PI * D * t);
+  const TargetResult& reported = res.targets.back();
+  EXPECT_EQ(reported.key, "sigma_t_brazilian");
+  EXPECT_NEAR(reported.mean / sigma_bts, 1.0, 1e-9);
+  // The chosen iteration's other targets are the ones its compression and tension runs measured.
+  EXPECT_NEAR(res.targets[0].mean / extract(read_run_file(seed.compression_run)).E, 1.0, 1e-12);
+}
+
 // A material that gives a friction angle: each iteration adds the confined
 // compression test (tests_lab/triaxial_2d.lua) at sigma_3 = 0.1 x the target
 // sigma_c. The friction angle reported per iteration is worked out here from

@@ -13,6 +13,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <unistd.h>
@@ -45,14 +46,19 @@ struct Model {
   double nu_offset = 0.0;
   std::vector<double> seed_scatter = {0.0};
   int calls = 0;
+  std::vector<LawParams> brazilian_params;  // the parameters of each call that ran the Brazilian test
 
   static double E(const LawParams& p) { return 0.5 * p.at("knc") * (1 + p.at("kt") / p.at("knc")); }
   static double nu(const LawParams& p) { return 1.0 / (2.5 + 6.0 * p.at("kt") / p.at("knc")); }
   static double sigma_t(const LawParams& p) { return 300.0 * p.at("rn"); }
   static double sigma_c(const LawParams& p) { return sigma_t(p) * (1.5 + 2.0 * std::sqrt(p.at("rt") / p.at("rn"))); }
 
-  std::vector<Macro> operator()(const LawParams& p, const std::string&) {
+  // Each test sets what it measures: σt,BTS only when the Brazilian test is among `tests`.
+  std::vector<Macro> operator()(const LawParams& p, const std::string&,
+                                const std::vector<VirtualTest>& tests = {VirtualTest::compression, VirtualTest::tension}) {
     ++calls;
+    const bool brazilian = std::find(tests.begin(), tests.end(), VirtualTest::brazilian) != tests.end();
+    if (brazilian) brazilian_params.push_back(p);
     std::vector<Macro> out;
     for (double s : seed_scatter) {
       Macro m;
@@ -61,7 +67,7 @@ struct Model {
       m.sigma_c = sigma_c(p);
       m.sigma_t = sigma_t(p);
       m.E_tension = m.E;
-      m.sigma_t_brazilian = kBtsOverDirect * m.sigma_t;
+      m.sigma_t_brazilian = brazilian ? kBtsOverDirect * m.sigma_t : NAN;
       m.friction_angle = model_phi_deg(p.at("mu"));
       m.hoek_brown_mi = model_mi(p.at("mu"));
       m.ok = true;
@@ -324,7 +330,9 @@ TEST(CalibrateSearch, HoekBrownMiAloneStepsMuAndBesideAFrictionAngleIsReported) 
   EXPECT_EQ(both.friction_primary, "friction_angle");
   EXPECT_FALSE(both.converged);
   for (const TargetResult& r : both.targets) {
-    if (r.key == "friction_angle") EXPECT_TRUE(r.within);
+    if (r.key == "friction_angle") {
+      EXPECT_TRUE(r.within);
+    }
     if (r.key == "hoek_brown_mi") {
       EXPECT_FALSE(r.within);
       // φ within 2° of 45° puts μ within about ±0.16 of 1, m_i = 12 μ^0.6 within ±10 % of 12
@@ -408,7 +416,14 @@ TEST(CalibrateSearch, BothTensileStrengthsTheDirectOneStepsRnTheOtherIsReported)
   const CalibrationResult res = calibrate(m, o, std::ref(model));
   EXPECT_EQ(res.tensile_primary, "sigma_t");
   EXPECT_TRUE(res.converged);
-  EXPECT_EQ(res.virtual_tests, 3 * static_cast<int>(res.steps.size()));
+  // Every iteration runs compression and tension; the Brazilian test runs once, on the chosen parameters.
+  EXPECT_EQ(res.virtual_tests, 2 * static_cast<int>(res.steps.size()) + 1);
+  ASSERT_EQ(model.brazilian_params.size(), 1u);
+  EXPECT_EQ(model.brazilian_params[0], res.steps.at(res.chosen_iteration).params);
+  for (const CalibrationStep& s : res.steps)
+    EXPECT_EQ(std::isfinite(s.measured.sigma_t_brazilian), s.iteration == res.chosen_iteration) << "iteration " << s.iteration;
+  EXPECT_NEAR(res.targets.back().mean / (kBtsOverDirect * Model::sigma_t(res.steps.at(res.chosen_iteration).params)), 1.0,
+              1e-12);
   EXPECT_NEAR(res.steps[1].params.at("rn") / 3e4, 1.0, 1e-9);  // 1.5e4 × 9e6 / (300 × 1.5e4)
   std::vector<std::string> keys;
   for (const TargetResult& r : res.targets) keys.push_back(r.key);
@@ -431,6 +446,25 @@ TEST(CalibrateSearch, BothTensileStrengthsTheDirectOneStepsRnTheOtherIsReported)
   const std::string all = lines_of(off.messages);
   EXPECT_THAT(all, HasSubstr("target sigma_t_brazilian = 1.35e+07 missed"));
   EXPECT_THAT(all, HasSubstr("sigma_t_brazilian/sigma_t = 1.2 against the targets' 1.5"));
+}
+
+// The Brazilian test beside a direct σt runs once, after the iterations, and
+// the budget keeps room for it: with 5 tests for 1 seed, two iterations of
+// compression and tension (4 tests) leave one for it; a third iteration would not.
+TEST(CalibrateSearch, TheTestRunOnceOnTheChosenIterationIsKeptInTheBudget) {
+  LawParams start = kTruth;  // off by a factor of 2 in every group: iteration 0 meets nothing
+  start["knc"] = start["knt"] = 1.2e11;
+  start["kt"] = 0.5 * 1.2e11;
+  start["rn"] = 1.5e4;
+  MaterialFile m = material_with_targets(start);
+  m.macro.sigma_t_brazilian = kBtsOverDirect * 9e6;
+  CalibrationOptions o = options("budget_reported", 1);
+  o.max_tests = 5;
+  Model model;
+  const CalibrationResult res = calibrate(m, o, std::ref(model));
+  EXPECT_EQ(res.steps.size(), 2u);
+  EXPECT_EQ(res.virtual_tests, 5);
+  EXPECT_EQ(model.brazilian_params.size(), 1u);
 }
 
 // The budget check counts the Brazilian test: 3 tests a seed with both tensile targets.
