@@ -34,6 +34,13 @@ namespace fs = std::filesystem;
 constexpr double kMaxStep = 0.6931471805599453;  // log(2): no group moves by more than ×2 per iteration
 constexpr double kKtMin = 1e-3, kKtMax = 10.0, kRtMin = 0.05, kRtMax = 50.0;
 constexpr double kMuMin = 0.05, kMuMax = 5.0;
+// ν at or above ½ is no elastic Poisson's ratio of an isotropic solid (in 2D
+// the plane-strain ν = ν′/(1 + ν′) reaches it only at ν′ = 1): see inelastic_step.
+constexpr double kElasticNuBound = 0.5;
+// The ratio search then stays this far (ln 1.25) below the lowest R_T/R_n that read so.
+constexpr double kInelasticMargin = 0.22314355131420976;
+// Added to an inelastic iterate's score in choose(): beyond any error/tolerance an elastic one can have.
+constexpr double kInelasticRank = 1e12;
 constexpr double kRadToDeg = 180.0 / M_PI;
 // The secant searches' prior slopes without a table: dν/d ln(K_T/K_nc) (ν falls
 // with K_T/K_nc, eq. 107) and d ln(σc/σt)/d ln(R_T/R_n) (stronger shear bonds raise σc).
@@ -527,10 +534,11 @@ class Calibration {
   // secant steps on x = ln(K_T/K_nc) for ν and y = ln(R_T/R_n) for σc/σt.
   void next_parameters(const CalibrationStep& step, double x, double y) {
     const Macro& m = step.measured;
-    const double knc = p_.at(n_.knc) * t_.E / m.E;
+    const bool elastic = m.nu < kElasticNuBound;
+    const double knc = elastic ? p_.at(n_.knc) * t_.E / m.E : p_.at(n_.knc);
     const double rn = p_.at(n_.rn) * t_.tensile_strength() / (m.*tensile_);
-    const double x_new = nu_frozen_ ? x : nu_step(m, x);
-    const double y_new = ratio_frozen_ ? y : ratio_step(m, y);
+    const double x_new = nu_frozen_ || !elastic ? x : nu_step(m, x);
+    const double y_new = !elastic ? inelastic_step(m, y) : ratio_frozen_ ? y : ratio_step(m, y);
     p_[n_.knc] = knc;
     p_[n_.kt] = std::exp(x_new) * knc;
     p_[n_.knt] = has_Et_ ? p_.at(n_.knt) * (knc / step.params.at(n_.knc)) * t_.E_tension / m.E_tension : knc / knc_knt_;
@@ -567,18 +575,36 @@ class Calibration {
     return x_new;
   }
 
+  // A ν at or above ½ says the specimen dilates inside the modulus window:
+  // bonds break there, which no K_T/K_nc mends and which spoils E as well.
+  // It comes with shear bonds many times the tensile ones and a small σt/E
+  // (sandstone_berea: tension bonds break from a tenth of the peak on,
+  // bench/RESULTS.md), so K_nc and K_T/K_nc are held, R_T/R_n is halved, and
+  // from then on the ratio search stays below the lowest R_T/R_n that read so.
+  double inelastic_step(const Macro& m, double y) {
+    rt_cap_ = std::min(rt_cap_, y - kInelasticMargin);
+    const double y_new = std::max(std::log(kRtMin), y - kMaxStep);
+    res_.messages.push_back("iteration " + std::to_string(res_.steps.back().iteration) + ": nu = " + fmt(m.nu) +
+                            " is no elastic Poisson's ratio (bonds break inside the modulus window) at R_T/R_n = " +
+                            fmt(std::exp(y)) + ": R_T/R_n lowered to " + fmt(std::exp(y_new)) +
+                            ", K_nc and K_T/K_nc held, and R_T/R_n kept below " + fmt(std::exp(rt_cap_)) + " from here");
+    return y_new;
+  }
+
   double ratio_step(const Macro& m, double y) {
     const double ratio_target = std::log(t_.sigma_c / t_.tensile_strength());
-    const double y_new =
-        ratio_search_.next(y, std::log(m.sigma_c / (m.*tensile_)) - ratio_target, std::log(kRtMin), std::log(kRtMax));
+    const double hi = std::min(std::log(kRtMax), rt_cap_);
+    const double y_new = ratio_search_.next(y, std::log(m.sigma_c / (m.*tensile_)) - ratio_target, std::log(kRtMin), hi);
     const bool stalled = ratio_stalled();
     if ((y_new == y || stalled) && std::abs(m.sigma_c / t_.sigma_c - 1) > o_.tol_sigma) {
       const char* tensile = tensile_ == &Macro::sigma_t ? "sigma_t" : "sigma_t_brazilian";
       res_.messages.push_back(std::string("target sigma_c/") + tensile + " = " + fmt(t_.sigma_c / t_.tensile_strength()) +
                               " is outside what the model reaches: closest reachable ratio = " +
                               fmt(closest_ratio(m, ratio_target)) +
-                              (y_new == y ? " (R_T/R_n at its bound " + fmt(std::exp(y)) + ")"
-                                          : " (it no longer responds to R_T/R_n: three steps, no closer)") +
+                              (y_new != y ? " (it no longer responds to R_T/R_n: three steps, no closer)"
+                               : y == rt_cap_
+                                   ? " (R_T/R_n at " + fmt(std::exp(y)) + ", below which nu stays elastic)"
+                                   : " (R_T/R_n at its bound " + fmt(std::exp(y)) + ")") +
                               "; sigma_c is left out, the other targets go on");
       ratio_frozen_ = true;
     }
@@ -604,7 +630,9 @@ class Calibration {
     return best;
   }
 
-  // The best iterate, by the worst normalised error over the targets still in reach.
+  // The best iterate, by the worst normalised error over the targets still
+  // in reach; an iterate whose ν reads no elastic ν (inelastic_step) is no
+  // material's calibration, so it is chosen only when every one reads so.
   CalibrationStep& choose() {
     CalibrationStep* best = nullptr;
     double best_score = 1e300;
@@ -616,6 +644,7 @@ class Calibration {
       if (!nu_frozen_) score = std::max(score, std::abs(m.nu - t_.nu) / o_.tol_nu);
       if (!ratio_frozen_) score = std::max(score, std::abs(m.sigma_c / t_.sigma_c - 1) / o_.tol_sigma);
       if (friction_ && !friction_frozen_) score = std::max(score, friction_.miss(m.*friction_.value) / friction_.tol);
+      if (m.nu >= kElasticNuBound) score += kInelasticRank;
       if (score <= best_score) {
         best_score = score;
         best = &s;
@@ -777,6 +806,7 @@ class Calibration {
   std::string mu_;                            // the law's name of its friction coefficient
   Secant friction_search_{0.0, true, {}};     // its prior slope: FrictionTarget::prior_slope(), set with the target
   bool nu_frozen_ = false, ratio_frozen_ = false, friction_frozen_ = false, failed_ = false;
+  double rt_cap_ = std::log(kRtMax);  // ln R_T/R_n the ratio search stays below (inelastic_step)
 };
 
 }  // namespace

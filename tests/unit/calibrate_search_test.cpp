@@ -47,6 +47,9 @@ struct Model {
   std::vector<double> seed_scatter = {0.0};
   int calls = 0;
   std::vector<LawParams> brazilian_params;  // the parameters of each call that ran the Brazilian test
+  // Above this R_T/R_n the bonds break inside the modulus window: ν reads inelastic_nu and E 40 % low.
+  double inelastic_above_rt_rn = INFINITY;
+  double inelastic_nu = 0.9;
 
   static double E(const LawParams& p) { return 0.5 * p.at("knc") * (1 + p.at("kt") / p.at("knc")); }
   static double nu(const LawParams& p) { return 1.0 / (2.5 + 6.0 * p.at("kt") / p.at("knc")); }
@@ -62,8 +65,9 @@ struct Model {
     std::vector<Macro> out;
     for (double s : seed_scatter) {
       Macro m;
-      m.E = E(p) * (1 + s);
-      m.nu = nu(p) + nu_offset + s;
+      const bool inelastic = p.at("rt") / p.at("rn") > inelastic_above_rt_rn;
+      m.E = E(p) * (1 + s) * (inelastic ? 0.6 : 1.0);
+      m.nu = inelastic ? inelastic_nu : nu(p) + nu_offset + s;
       m.sigma_c = sigma_c(p);
       m.sigma_t = sigma_t(p);
       m.E_tension = m.E;
@@ -465,6 +469,68 @@ TEST(CalibrateSearch, TheTestRunOnceOnTheChosenIterationIsKeptInTheBudget) {
   EXPECT_EQ(res.steps.size(), 2u);
   EXPECT_EQ(res.virtual_tests, 5);
   EXPECT_EQ(model.brazilian_params.size(), 1u);
+}
+
+// ν = 0.9 is no elastic ν: in the model it comes from R_T/R_n above 7.5, as
+// sandstone's bonds break inside the modulus window. Each such iteration
+// holds K_nc and K_T/K_nc and halves R_T/R_n; the σc/σt of 20 (beyond the
+// model's 15.6 at R_T/R_n = 50) is then sought below the lowest R_T/R_n that
+// read so, so E, ν and σt are met on an elastic iteration and σc is named out of reach.
+TEST(CalibrateSearch, ANonElasticPoissonRatioLowersTheStrengthRatioAndHoldsTheStiffnesses) {
+  LawParams start = kTruth;
+  start["rt"] = 20 * start["rn"];
+  MaterialFile m = material_with_targets(start);
+  m.macro.sigma_c = 20 * m.macro.sigma_t;
+  const CalibrationOptions o = options("inelastic", 1);
+  Model model;
+  model.inelastic_above_rt_rn = 7.5;
+  const CalibrationResult res = calibrate(m, o, std::ref(model));
+  const auto rt_rn = [](const LawParams& p) { return p.at("rt") / p.at("rn"); };
+  double lowest_inelastic = INFINITY;
+  for (size_t k = 0; k < res.steps.size(); ++k) {
+    const LawParams& p = res.steps[k].params;
+    if (rt_rn(p) > lowest_inelastic / 1.25 * (1 + 1e-12)) ADD_FAILURE() << "iteration " << k << " went back up to R_T/R_n " << rt_rn(p);
+    if (rt_rn(p) <= 7.5 || k + 1 == res.steps.size()) continue;
+    lowest_inelastic = std::min(lowest_inelastic, rt_rn(p));
+    const LawParams& next = res.steps[k + 1].params;
+    EXPECT_DOUBLE_EQ(next.at("knc"), p.at("knc")) << "iteration " << k;
+    EXPECT_NEAR(next.at("kt") / next.at("knc"), p.at("kt") / p.at("knc"), 1e-12) << "iteration " << k;
+    EXPECT_NEAR(rt_rn(next), 0.5 * rt_rn(p), 1e-9 * rt_rn(p)) << "iteration " << k;
+  }
+  EXPECT_LE(rt_rn(res.steps.at(res.chosen_iteration).params), 7.5);
+  EXPECT_LT(res.steps.at(res.chosen_iteration).measured.nu, 0.5);
+  for (const TargetResult& r : res.targets) EXPECT_EQ(r.within, r.key != "sigma_c") << r.key << " " << r.mean;
+  const std::string all = lines_of(res.messages);
+  EXPECT_THAT(all, HasSubstr("iteration 0: nu = 0.9 is no elastic Poisson's ratio"));
+  EXPECT_THAT(all, HasSubstr("target sigma_c/sigma_t = 20 is outside what the model reaches"));
+}
+
+// The choice passes over an iterate whose ν reads no elastic ν even when its
+// worst error is the smaller. R_T/R_n 9 reads ν 0.52 (0.27 off: 13.5 × the
+// tolerance; E 40 % low: 8×; σc/σt 7.5 against the target's 20: σc 62.5 %
+// low, 12.5×), then 4.5 (elastic, E and ν exact, σc/σt 5.74: σc 71 % low,
+// 14.3×), and a budget of 4 tests ends it there.
+TEST(CalibrateSearch, AnIterateWithNoElasticPoissonRatioIsNotChosen) {
+  LawParams start = kTruth;
+  start["rt"] = 9 * start["rn"];
+  MaterialFile m = material_with_targets(start);
+  m.macro.sigma_c = 20 * m.macro.sigma_t;
+  CalibrationOptions o = options("inelastic_choice", 1);
+  o.max_tests = 4;
+  Model model;
+  model.inelastic_above_rt_rn = 7.5;
+  model.inelastic_nu = 0.52;
+  const CalibrationResult res = calibrate(m, o, std::ref(model));
+  ASSERT_EQ(res.steps.size(), 2u);
+  const auto worst = [&](const Macro& x) {
+    return std::max({std::abs(x.E / m.macro.E - 1) / o.tol_E, std::abs(x.nu - m.macro.nu) / o.tol_nu,
+                     std::abs(x.sigma_c / m.macro.sigma_c - 1) / o.tol_sigma,
+                     std::abs(x.sigma_t / m.macro.sigma_t - 1) / o.tol_sigma});
+  };
+  EXPECT_GE(res.steps[0].measured.nu, 0.5);
+  EXPECT_LT(res.steps[1].measured.nu, 0.5);
+  EXPECT_LT(worst(res.steps[0].measured), worst(res.steps[1].measured));  // the premise: by errors alone, 0 wins
+  EXPECT_EQ(res.chosen_iteration, 1);
 }
 
 // The budget check counts the Brazilian test: 3 tests a seed with both tensile targets.
