@@ -186,6 +186,19 @@ TEST(ShippedStudies, SeedConditionsHoldTheMonographsValues) {
   EXPECT_EQ(s.seeds, 3);
 }
 
+// The Brazilian experiment on moment-carrying bonds (docs/calibration.md):
+// the calibrated moment granite, the three tests on the same packings, over kr and mr.
+TEST(ShippedStudies, TheBrazilianMomentExperimentReads) {
+  const Study s = read_study_file(std::string(DEMLAB_SOURCE_DIR) + "/tests_lab/experiments/brazilian_moment_2d.lua");
+  std::vector<std::string> labels, names;
+  for (const StudyProtocol& p : s.protocols) labels.push_back(p.label);
+  for (const Factor& f : s.factors) names.push_back(f.name);
+  EXPECT_EQ(labels, (std::vector<std::string>{"brazilian", "compression", "tension"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"kr", "mr"}));
+  EXPECT_EQ(fs::path(s.material).filename(), "granite_ldb_moment.json");
+  EXPECT_TRUE(fs::exists(s.material)) << s.material;
+}
+
 // The study sandbox (lua/sandbox.hpp, kStudyFileSandbox): every refused call
 // is named with the file and the line it stands on; the budget stops a
 // runaway loop and a huge string.
