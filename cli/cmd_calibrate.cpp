@@ -1,5 +1,6 @@
 // demlab calibrate MATERIAL [--dim 2|3] [--out DIR]: micro parameters for a
 // material's macro targets, by virtual compression and tension tests.
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -37,8 +38,11 @@ void check_before_work(const MaterialFile& m, const CalibrationOptions& o) {
 void print_summary(const CalibrationResult& res) {
   std::cerr << "\n  model: " << res.model << " (" << res.model_reason << ")\n";
   for (const TargetResult& r : res.targets)
-    std::cerr << "  " << r.key << ": target " << r.target << ", achieved " << r.mean << " ± " << r.sd
-              << (r.within ? "  (within tolerance)" : "  (MISSED)") << "\n";
+    if (std::isfinite(r.mean))
+      std::cerr << "  " << r.key << ": target " << r.target << ", achieved " << r.mean << " ± " << r.sd
+                << (r.within ? "  (within tolerance)" : "  (MISSED)") << "\n";
+    else
+      std::cerr << "  " << r.key << ": target " << r.target << ", not measured  (MISSED)\n";
   for (const auto& msg : res.messages) std::cerr << "  note: " << msg << "\n";
   std::cerr << "calibration: " << res.virtual_tests << " virtual tests in " << res.seconds << " s; chosen: iteration "
             << res.chosen_iteration << " of " << res.steps.size() << "\n";

@@ -176,15 +176,31 @@ struct Runner {
     out.hoek_brown_mi = hoek_brown_mi_two_point(out.sigma_c, out.sigma_3_confined, out.sigma_1_confined);
   }
 
+  // The line a failed run's log gives its reason on ("protocol failed: ..."), or "".
+  static std::string failure_reason(const std::string& log_path) {
+    std::ifstream in(log_path);
+    std::string line, reason;
+    while (std::getline(in, line))
+      if (const size_t at = line.find("protocol failed: "); at != std::string::npos) reason = line.substr(at + 17);
+    return reason;
+  }
+
   static void collect(Macro& out, const std::vector<JobResult>& results, const std::vector<Job>& jobs, size_t first,
                       size_t count) {
     try {
+      bool confined_failed = false;
       for (size_t k = first; k < first + count; ++k)
-        if (results[k].locked)
+        if (results[k].locked) {
           input_error("virtual test not started: process ", results[k].locker_pid, " is still writing it (",
                       jobs[k].lock_path, "; another calibration into the same folder?)");
-        else if (results[k].exit_code != 0)
+        } else if (results[k].exit_code != 0 && jobs[k].log_path == out.confined_run + ".log") {
+          const std::string reason = failure_reason(jobs[k].log_path);
+          out.confined_error = "the confined test failed (exit " + std::to_string(results[k].exit_code) + ")" +
+                               (reason.empty() ? "" : ": " + reason) + ", see " + jobs[k].log_path;
+          confined_failed = true;
+        } else if (results[k].exit_code != 0) {
           input_error("virtual test failed (exit ", results[k].exit_code, "), see ", jobs[k].log_path);
+        }
       if (!out.compression_run.empty()) {
         const RunProperties c = extract(read_run_file(out.compression_run));
         out.E = c.E;
@@ -199,16 +215,16 @@ struct Runner {
       // σt,BTS = 2 F_max/(π D t) as the protocol records it (lua/demlab/brazilian.lua)
       out.sigma_t_brazilian =
           out.brazilian_run.empty() ? NAN : read_run_file(out.brazilian_run).meta_or_nan("sigma_t_bts");
-      if (!out.confined_run.empty()) collect_confined(out);
+      if (!out.confined_run.empty() && !confined_failed) collect_confined(out);
+      if (confined_failed || out.confined_run.empty()) out.friction_angle = out.hoek_brown_mi = NAN;  // not measured
       out.ok = (out.compression_run.empty() || (out.E > 0 && out.sigma_c > 0)) && (out.tension_run.empty() || out.sigma_t > 0) &&
                (out.brazilian_run.empty() || out.sigma_t_brazilian > 0);
       if (!out.ok) out.error = "non-positive modulus or strength";
-      if (out.ok && !out.confined_run.empty() && !(std::isfinite(out.friction_angle) && std::isfinite(out.hoek_brown_mi))) {
-        out.ok = false;
-        out.error = "the confined peak sigma_1 = " + fmt(out.sigma_1_confined) + " Pa at sigma_3 = " +
-                    fmt(out.sigma_3_confined) + " Pa and sigma_c = " + fmt(out.sigma_c) +
-                    " Pa admit no envelope (sigma_1 - sigma_3 below sigma_c), see " + out.confined_run;
-      }
+      if (out.ok && !out.confined_run.empty() && !confined_failed &&
+          !(std::isfinite(out.friction_angle) && std::isfinite(out.hoek_brown_mi)))
+        out.confined_error = "the confined peak sigma_1 = " + fmt(out.sigma_1_confined) + " Pa at sigma_3 = " +
+                             fmt(out.sigma_3_confined) + " Pa and sigma_c = " + fmt(out.sigma_c) +
+                             " Pa admit no envelope (sigma_1 - sigma_3 below sigma_c), see " + out.confined_run;
     } catch (const std::exception& e) {
       out.ok = false;
       out.error = e.what();
@@ -232,6 +248,7 @@ Macro mean_of(const std::vector<Macro>& runs) {
     m.sigma_t_brazilian += w * r.sigma_t_brazilian;
     m.sigma_1_confined += w * r.sigma_1_confined, m.sigma_3_confined += w * r.sigma_3_confined;
     m.friction_angle += w * r.friction_angle, m.hoek_brown_mi += w * r.hoek_brown_mi;
+    if (m.confined_error.empty()) m.confined_error = r.confined_error;
   }
   return m;
 }
@@ -430,7 +447,7 @@ class Calibration {
     // the reported-only tests' run on the chosen iteration is kept in the budget from the start
     const int reserved = static_cast<int>(reported_tests_.size()) * o_.seeds;
     bool stopped = false;
-    for (int it = 0; tests_run_ + per_iteration + reserved <= o_.max_tests; ++it)
+    for (int it = 0; tests_run_ + static_cast<int>(iteration_tests().size()) * o_.seeds + reserved <= o_.max_tests; ++it)
       if (!step(it)) {
         stopped = true;
         break;
@@ -452,11 +469,13 @@ class Calibration {
 
   // One iteration: the virtual tests of p_, then the next p_. false: stop.
   bool step(int it) {
-    CalibrationStep step{it, p_, {}, tests_(p_, "it" + std::to_string(it), calibration_tests(t_, false))};
-    tests_run_ += tests_per_seed_ * o_.seeds;
+    const std::vector<VirtualTest> tests = iteration_tests();
+    CalibrationStep step{it, p_, {}, tests_(p_, "it" + std::to_string(it), tests)};
+    tests_run_ += static_cast<int>(tests.size()) * o_.seeds;
     step.measured = mean_of(step.seeds);
     const Macro& m = step.measured;
     res_.steps.push_back(step);
+    if (m.ok && friction_ && !friction_frozen_ && !m.confined_error.empty()) leave_out_friction(it, m.confined_error);
     const double kt_knc = n_.kt_knc(p_), rt_rn = n_.rt_rn(p_);
     char line[256], bts[32] = "", friction[48] = "";
     if (bts_stepped()) std::snprintf(bts, sizeof bts, "  %10.4g", m.sigma_t_brazilian);
@@ -684,6 +703,27 @@ class Calibration {
     if (std::isfinite(best.measured.sigma_t_brazilian)) say("  sigma_t,BTS = " + fmt(best.measured.sigma_t_brazilian) + " Pa");
   }
 
+  // The tests an iteration runs: those that steer the search, less the
+  // confined test once it has failed (leave_out_friction).
+  std::vector<VirtualTest> iteration_tests() const {
+    std::vector<VirtualTest> out;
+    for (VirtualTest t : calibration_tests(t_, false))
+      if (!(t == VirtualTest::confined && confined_failed_)) out.push_back(t);
+    return out;
+  }
+
+  // A confined test that gives no envelope (it failed: the specimen cannot
+  // hold the target's sigma_3, as when sigma_c is far below the target's; or
+  // sigma_1 - sigma_3 < sigma_c) measures no friction: the friction targets are
+  // left out and no later iteration runs it; the other targets go on.
+  void leave_out_friction(int it, const std::string& why) {
+    res_.messages.push_back("iteration " + std::to_string(it) + ": " + why + "; " + friction_.key +
+                            (friction_other_ ? std::string(" and ") + friction_other_.key : std::string()) +
+                            " left out (not measured), the other targets go on");
+    friction_frozen_ = true;
+    confined_failed_ = true;
+  }
+
   // Whether σt,BTS is measured every iteration (it steps R_n), not only on the chosen one.
   bool bts_stepped() const { return has_bts_ && tensile_ == &Macro::sigma_t_brazilian; }
 
@@ -693,7 +733,10 @@ class Calibration {
     for (const Macro& m : res_.final_runs)
       if (m.ok && std::isfinite(m.*get)) v.push_back(m.*get);
     TargetResult r{key, target, 0, 0, 0, tol, false};
-    if (v.empty()) return r;
+    if (v.empty()) {  // not measured on any seed (a confined test that failed)
+      r.mean = r.sd = r.error = NAN;
+      return r;
+    }
     for (double x : v) r.mean += x / v.size();
     for (double x : v) r.sd += (x - r.mean) * (x - r.mean);
     r.sd = v.size() > 1 ? std::sqrt(r.sd / (v.size() - 1)) : 0.0;
@@ -807,6 +850,7 @@ class Calibration {
   Secant friction_search_{0.0, true, {}};     // its prior slope: FrictionTarget::prior_slope(), set with the target
   bool nu_frozen_ = false, ratio_frozen_ = false, friction_frozen_ = false, failed_ = false;
   double rt_cap_ = std::log(kRtMax);  // ln R_T/R_n the ratio search stays below (inelastic_step)
+  bool confined_failed_ = false;      // the confined test gave no envelope: no iteration runs it again
 };
 
 }  // namespace

@@ -80,6 +80,10 @@ struct Macro {
   double friction_angle = 0;  // [deg]
   double hoek_brown_mi = 0;
   std::string confined_run;
+  // Why the confined test gave no envelope ("" when it did): it failed (a
+  // specimen too weak for the target's sigma_3), or sigma_1 - sigma_3 < sigma_c.
+  // The friction targets are then not measured; the others stand.
+  std::string confined_error;
 };
 
 struct CalibrationStep {

@@ -421,6 +421,11 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
         "|---|---|---|---|---|---|---|\n";
   for (const TargetResult& r : res.targets) {
     const bool abs_err = !relative(r);
+    if (!std::isfinite(r.mean)) {  // a confined test that failed on every seed
+      md << "| " << r.key << " | " << g4(r.target) << " | not measured | | " << (abs_err ? g4(r.tolerance) : g4(100 * r.tolerance) + " %")
+         << " | **no** | |\n";
+      continue;
+    }
     md << "| " << r.key << " | " << g4(r.target) << " | " << g4(r.mean) << " ± " << g4(r.sd) << " | "
        << (abs_err ? g4(r.error) : g4(100 * r.error) + " %") << " | " << (abs_err ? g4(r.tolerance) : g4(100 * r.tolerance) + " %")
        << " | " << (r.within ? "yes" : "**no**") << " | " << g4(spread_over_tolerance(r)) << " |\n";

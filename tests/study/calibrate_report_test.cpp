@@ -27,6 +27,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// An iteration's result: E and ν as given, σc 190 MPa, σt 9.2 MPa.
+Macro measured(double E, double nu) {
+  Macro m;
+  m.E = E;
+  m.nu = nu;
+  m.sigma_c = 1.9e8;
+  m.sigma_t = 9.2e6;
+  m.ok = true;
+  return m;
+}
+
 TEST(CalibrateReport, SummaryHoldsEveryTargetAndTheModel) {
   const fs::path dir = fs::temp_directory_path() / ("demlab_calreport_" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -47,7 +58,7 @@ TEST(CalibrateReport, SummaryHoldsEveryTargetAndTheModel) {
                  {"E_tension", 7e10, 7.1e10, 1e9, 0.0143, 0.03, true}};
   CalibrationStep step;
   step.params = m.params;
-  step.measured = {6.8e10, 0.25, 1.9e8, 9.2e6, 0, true, "", "", ""};
+  step.measured = measured(6.8e10, 0.25);
   res.steps = {step, step, step};
   write_calibration_report(res, m, o);
   std::ifstream in(dir / "summary.json");
@@ -157,7 +168,7 @@ struct HandResult {
       CalibrationStep s;
       s.iteration = it;
       s.params = m.params;
-      s.measured = {E[it], nu[it], 1.9e8, 9.2e6, 0, true, "", "", ""};
+      s.measured = measured(E[it], nu[it]);
       for (double d : {0.03, -0.03}) {
         Macro seed = s.measured;
         seed.nu += d;

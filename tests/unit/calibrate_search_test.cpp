@@ -50,6 +50,8 @@ struct Model {
   // Above this R_T/R_n the bonds break inside the modulus window: ν reads inelastic_nu and E 40 % low.
   double inelastic_above_rt_rn = INFINITY;
   double inelastic_nu = 0.9;
+  bool confined_fails = false;  // the confined test fails (a specimen too weak for sigma_3)
+  int confined_calls = 0;
 
   static double E(const LawParams& p) { return 0.5 * p.at("knc") * (1 + p.at("kt") / p.at("knc")); }
   static double nu(const LawParams& p) { return 1.0 / (2.5 + 6.0 * p.at("kt") / p.at("knc")); }
@@ -62,6 +64,8 @@ struct Model {
     ++calls;
     const bool brazilian = std::find(tests.begin(), tests.end(), VirtualTest::brazilian) != tests.end();
     if (brazilian) brazilian_params.push_back(p);
+    const bool confined = std::find(tests.begin(), tests.end(), VirtualTest::confined) != tests.end();
+    if (confined) ++confined_calls;
     std::vector<Macro> out;
     for (double s : seed_scatter) {
       Macro m;
@@ -72,8 +76,10 @@ struct Model {
       m.sigma_t = sigma_t(p);
       m.E_tension = m.E;
       m.sigma_t_brazilian = brazilian ? kBtsOverDirect * m.sigma_t : NAN;
-      m.friction_angle = model_phi_deg(p.at("mu"));
-      m.hoek_brown_mi = model_mi(p.at("mu"));
+      const bool envelope = confined && !confined_fails;
+      m.friction_angle = envelope ? model_phi_deg(p.at("mu")) : NAN;
+      m.hoek_brown_mi = envelope ? model_mi(p.at("mu")) : NAN;
+      if (confined && confined_fails) m.confined_error = "the confined test failed (the model's)";
       m.ok = true;
       out.push_back(m);
     }
@@ -531,6 +537,34 @@ TEST(CalibrateSearch, AnIterateWithNoElasticPoissonRatioIsNotChosen) {
   EXPECT_LT(res.steps[1].measured.nu, 0.5);
   EXPECT_LT(worst(res.steps[0].measured), worst(res.steps[1].measured));  // the premise: by errors alone, 0 wins
   EXPECT_EQ(res.chosen_iteration, 1);
+}
+
+// A confined test that fails measures no friction: the friction target is
+// left out (not measured, missed), no later iteration runs that test, and
+// E, ν, σc and σt are met all the same. From the first guess off by 2 in R_n,
+// so that a second iteration is needed.
+TEST(CalibrateSearch, AFailedConfinedTestLeavesTheFrictionTargetOutAndTheRestGoesOn) {
+  LawParams start = kTruth;
+  start["rn"] = 1.5e4;
+  start["rt"] = 1.5e4;
+  MaterialFile m = material_with_targets(start);
+  m.macro.friction_angle = 45.0;
+  const CalibrationOptions o = options("confined_fails", 1);
+  Model model;
+  model.confined_fails = true;
+  const CalibrationResult res = calibrate(m, o, std::ref(model));
+  ASSERT_GE(res.steps.size(), 2u);
+  EXPECT_EQ(model.confined_calls, 1);
+  EXPECT_EQ(res.virtual_tests, 3 + 2 * (static_cast<int>(res.steps.size()) - 1));
+  for (const TargetResult& r : res.targets) {
+    EXPECT_EQ(r.within, r.key != "friction_angle") << r.key;
+    if (r.key == "friction_angle") {
+      EXPECT_TRUE(std::isnan(r.mean));
+    }
+  }
+  EXPECT_FALSE(res.converged);
+  const std::string all = lines_of(res.messages);
+  EXPECT_THAT(all, HasSubstr("iteration 0: the confined test failed (the model's); friction_angle left out (not measured)"));
 }
 
 // The budget check counts the Brazilian test: 3 tests a seed with both tensile targets.
