@@ -731,8 +731,11 @@ const SimMethod kMethods[] = {
     // stepping
     method<step<2>, step<3>>("step"),
     method<run_until<2>, run_until<3>>("run_until"),
-    accessor<Opt<Finite>>("create_bonds", {"gap tolerance"},
-                          [](auto& s, std::optional<double> tol) { return s.create_bonds(tol.value_or(-1.0)); }),
+    accessor<Opt<Finite>, Opt<Finite>, Opt<Int>>(
+        "create_bonds", {"gap tolerance", "fraction", "seed"},
+        [](auto& s, std::optional<double> tol, std::optional<double> fraction, std::optional<int> seed) {
+          return s.create_bonds(tol.value_or(-1.0), fraction.value_or(1.0), static_cast<uint64_t>(seed.value_or(0)));
+        }),
     accessor("rebuild_contacts", {}, [](auto& s) { s.rebuild_contacts(); }),
     // measurements
     method<stats<2>, stats<3>>("stats"),

@@ -112,6 +112,9 @@ struct ContactBatch {
   // Where a law that breaks bonds lists each failure (every one it counts in
   // tally->broke_tension or broke_shear); nullptr: nobody asks.
   std::vector<ContactBreak>* breaks = nullptr;
+  // create_bonds only: contact k may be bonded when bondable[k] != 0
+  // (Simulation::create_bonds' fraction); nullptr: every contact may.
+  const uint8_t* bondable = nullptr;
 
   // Contact k (pair i, j) pushes i with f and j with −f and twists them by ti and tj.
   void emit(int k, int i, int j, const Vec& f, const Ang& ti, const Ang& tj) const {

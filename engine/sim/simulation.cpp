@@ -452,8 +452,27 @@ void Simulation<D>::record_breaks() {
   }
 }
 
+namespace {
+
+// A uniform number in [0, 1) from the unordered pair of particle ids and a
+// seed (splitmix64's finaliser over both), so a pair's draw is the pair's own.
+double pair_draw(int64_t a, int64_t b, uint64_t seed) {
+  if (a > b) std::swap(a, b);
+  uint64_t x = seed ^ (static_cast<uint64_t>(a) * 0x9E3779B97F4A7C15ull) ^ (static_cast<uint64_t>(b) * 0xC2B2AE3D27D4EB4Full);
+  x ^= x >> 30;
+  x *= 0xBF58476D1CE4E5B9ull;
+  x ^= x >> 27;
+  x *= 0x94D049BB133111EBull;
+  x ^= x >> 31;
+  return static_cast<double>(x >> 11) * 0x1.0p-53;
+}
+
+}  // namespace
+
 template <int D>
-int64_t Simulation<D>::create_bonds(double gap_tol) {
+int64_t Simulation<D>::create_bonds(double gap_tol, double fraction, uint64_t seed) {
+  if (!(fraction > 0.0 && fraction <= 1.0))
+    input_error("create_bonds: fraction = ", fraction, ", expected in (0, 1] (the share of the pairs to bond)");
   ensure_valid();
   // The candidate list only holds pairs closer than c_tol: widen it first if
   // the bonding tolerance reaches beyond.
@@ -471,8 +490,17 @@ int64_t Simulation<D>::create_bonds(double gap_tol) {
   int64_t made = 0;
   LawTally tally;
   const ForceSink<D> sink{p_.f.data(), p_.t.data()};
+  std::vector<uint8_t> bondable;
   for (LawSlot& s : laws_) {
     ContactBatch<D> b{&p_, s.contacts.pairs.data(), s.contacts.history.data(), 0, s.contacts.size(), dt_.dt, sink, &tally};
+    if (fraction < 1.0) {
+      bondable.resize(s.contacts.size());
+      for (int k = 0; k < s.contacts.size(); ++k) {
+        const Pair& pr = s.contacts.pairs[k];
+        bondable[k] = pair_draw(p_.id[pr.i], p_.id[pr.j], seed) < fraction;
+      }
+      b.bondable = bondable.data();
+    }
     made += s.law->create_bonds(b, gap_tol);
   }
   int64_t intact = 0;

@@ -136,7 +136,11 @@ class Simulation {
   void step(int64_t n = 1);
   // Bonds all particle–particle contacts with a gap of at most gap_tol [m]
   // (negative: each law's own "gap"); returns how many bonds were made.
-  int64_t create_bonds(double gap_tol = -1.0);
+  // fraction < 1 bonds only the pairs a hash of their particle ids and
+  // `seed` draws with that probability (in (0, 1]; InputError otherwise):
+  // the same pairs for any contact order or thread count, and the pairs of
+  // a smaller fraction a subset of a larger one's.
+  int64_t create_bonds(double gap_tol = -1.0, double fraction = 1.0, uint64_t seed = 0);
 
   ParticleStore<D>& particles() { return p_; }
   const ParticleStore<D>& particles() const { return p_; }

@@ -27,6 +27,7 @@ B.defaults = {
   strain_factor = 2.0, -- ε_t,max / (σt/E_t): allowance for the post-linear part (Fig. 18)
   strict = true,       -- a violated bound is an error (false: reported only)
   release = true,      -- move the walls back to touch the specimen after bonding
+  fraction = 1,        -- the share of the pairs within Gap_t that are bonded, drawn per pair by the seed
 }
 
 -- The bounds of §4.4 for the specimen's micro parameters and macro targets.
@@ -131,12 +132,21 @@ function B.check(spec, opts)
   return report
 end
 
+-- The share of the pairs to bond: a number in (0, 1]; an error naming it otherwise.
+function B.check_fraction(f, level)
+  if not (type(f) == "number" and f > 0 and f <= 1) then
+    error(string.format("bond_fraction = %s, expected a number in (0, 1] (the share of the pairs bonded)",
+      tostring(f)), level or 2)
+  end
+end
+
 -- Switches to the test material, checks the gaps, bonds at Gap_t and
 -- (release) moves every wall back to touch the specimen, so the bonded
 -- specimen starts free of stress. Returns the gap-check report with
 -- bonds (made) and bond_coordination (2 · bonds / N).
 function B.bond(spec, opts)
   local o = util.options("bonding.bond", B.defaults, opts)
+  B.check_fraction(o.fraction, 3)
   local sim = spec.sim
   sim:set_particle_material("all", spec.mat_test)
   sim:rebuild_contacts()
@@ -144,7 +154,7 @@ function B.bond(spec, opts)
   if not report.ok and o.strict then
     error("gap check failed (§4.4): " .. table.concat(report.violations, "; "), 2)
   end
-  local made = sim:create_bonds(report.bounds.gap_t)
+  local made = sim:create_bonds(report.bounds.gap_t, o.fraction, demlab.seed())
   report.bonds = made
   report.bond_coordination = 2 * made / sim:count()
   local roles = materials.roles(spec.material)
@@ -157,7 +167,12 @@ function B.bond(spec, opts)
     util.say("bonding", "%d bonds at Gap_t = %.4g m (bond coordination %.3f)", made, report.bounds.gap_t,
       report.bond_coordination)
   end
+  if o.fraction < 1 then
+    util.say("bonding", "a fraction %.4g of the pairs bonded (drawn by pair and seed); the others are plain contacts",
+      o.fraction)
+  end
   B.warn_overlap(spec, report)
+  demlab.meta("bond_fraction", o.fraction)
   demlab.meta("bonds_created", made, "1")
   demlab.meta("bond_coordination", report.bond_coordination)
   if o.release then B.release_walls(spec) end

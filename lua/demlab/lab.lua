@@ -42,6 +42,8 @@ function lab.parameters(overrides)
     gap_t = -1,             -- bonding gap tolerance [m]; < 0: automatic (middle of the §4.4 tension bounds)
     gap_c = -1,             -- compression gap bound [m]; < 0: 5 % of the mean diameter
     gap_strict = true,      -- a violated gap bound stops the run
+    bond_fraction = 1,      -- the share of the pairs within Gap_t bonded (drawn per pair by the seed): fewer
+                            -- bonds than contacts, for experiments (docs/seed-comparison.md)
     qs_unbalanced = 0.05,   -- certificate threshold on the mean unbalanced-force ratio
     rerun_half = false,     -- rerun the loading at V/2 and compare the peaks
     qs_tolerance = 0.05,    -- allowed relative peak difference of the V/2 rerun
@@ -106,10 +108,11 @@ end
 
 -- Specimen, compaction, dissipation and bonding. Returns the spec and the reports.
 function lab.prepare(P, mat)
+  bonding.check_fraction(P.bond_fraction or 1, 2)  -- before the compaction, not after it
   local spec = specimen.generate{dim = P.dim, material = mat, n = P.n, r_mean = P.r_mean, r_ratio = P.r_ratio,
     aspect = P.aspect, shape = P.shape, seed = demlab.seed()}
   local comp, diss = packed(P, spec)
-  local gap = bonding.bond(spec, {gap_t = P.gap_t, gap_c = P.gap_c, strict = P.gap_strict})
+  local gap = bonding.bond(spec, {gap_t = P.gap_t, gap_c = P.gap_c, strict = P.gap_strict, fraction = P.bond_fraction})
   -- a cylinder is cored from the bonded prism, as a core is drilled from cemented rock
   -- (cored unbonded, the frictionless packing would slump), then settled again
   local core = specimen.core(spec)

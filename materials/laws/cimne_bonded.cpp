@@ -408,6 +408,7 @@ int64_t CimneBonded<D>::create_bonds(ContactBatch<D>& b, double gap_tol) const {
   const ParticleStore<D>& p = *b.p;
   int64_t made = 0;
   for (int k = b.begin; k < b.end; ++k) {
+    if (b.bondable && !b.bondable[k]) continue;
     const int i = b.pairs[k].i, j = b.pairs[k].j;
     double* h = b.history + static_cast<size_t>(k) * stride_;
     const Vec d = p.x[j] - p.x[i];
