@@ -79,6 +79,14 @@ CalibrationOptions small_options(const fs::path& dir) {
   return o;
 }
 
+// small_options with a budget and the plain law (the bounded runs below).
+CalibrationOptions plain_options(const fs::path& dir, int max_tests) {
+  CalibrationOptions o = small_options(dir);
+  o.max_tests = max_tests;
+  o.extension = ExtensionMode::off;
+  return o;
+}
+
 TEST(Calibrate, RecoversASyntheticTarget) {
   const fs::path dir = scratch("synthetic");
   const MaterialFile truth = synthetic_truth();
@@ -162,9 +170,7 @@ TEST(Calibrate, ABrazilianTargetIsMatchedByTheBrazilianTest) {
   MaterialFile m = synthetic_truth();
   m.macro = {4e10, 0.2, 3e7, NAN, NAN};
   m.macro.sigma_t_brazilian = 8e6;
-  CalibrationOptions o = small_options(dir);
-  o.max_tests = 4;
-  o.extension = ExtensionMode::off;
+  const CalibrationOptions o = plain_options(dir, 4);
   const CalibrationResult res = calibrate(m, o);
   ASSERT_EQ(res.steps.size(), 2u);  // 2 tests a seed, so the budget of 4 holds two iterations
   EXPECT_EQ(res.virtual_tests, 4);
@@ -217,9 +223,7 @@ TEST(Calibrate, BesideADirectTargetTheBrazilianTestRunsOnceOnTheChosenIteration)
   MaterialFile m = synthetic_truth();
   m.macro = {4e10, 0.2, 3e7, 8e6, NAN};
   m.macro.sigma_t_brazilian = 1.2e7;
-  CalibrationOptions o = small_options(dir);
-  o.max_tests = 5;
-  o.extension = ExtensionMode::off;
+  const CalibrationOptions o = plain_options(dir, 5);
   const CalibrationResult res = calibrate(m, o);
   ASSERT_EQ(res.steps.size(), 2u);
   EXPECT_EQ(res.virtual_tests, 5);
@@ -259,9 +263,7 @@ TEST(Calibrate, AFrictionAngleTargetAddsTheConfinedTest) {
   MaterialFile m = synthetic_truth();
   m.macro = {4e10, 0.2, 3e7, 7e6, NAN};
   m.macro.friction_angle = 45.0;
-  CalibrationOptions o = small_options(dir);
-  o.max_tests = 6;
-  o.extension = ExtensionMode::off;
+  const CalibrationOptions o = plain_options(dir, 6);
   const CalibrationResult res = calibrate(m, o);
   ASSERT_EQ(res.steps.size(), 2u);  // 3 tests a seed, so the budget of 6 holds two iterations
   EXPECT_EQ(res.friction_primary, "friction_angle");
