@@ -69,7 +69,7 @@ int calibrate_main(int argc, char** argv, const CalibrateCommand& command) {
   cl.add()("dim", po::value(&o.dim)->default_value(2), "2 or 3")(
       "out,o", po::value(&o.out_dir), "report folder (default: <material>_calibration_<dim>d)");
   cl.sets(&o.set, "protocol parameter name=value for every virtual test (repeatable)");
-  cl.add()("max-tests", po::value(&o.max_tests)->default_value(36), "virtual-test budget (2 per seed per iteration)")(
+  cl.add()("max-tests", po::value(&o.max_tests)->default_value(36), "virtual-test budget (2 to 4 per seed per iteration, by the targets; a Brazilian test beside sigma_t once per seed)")(
       "seeds", po::value(&o.seeds)->default_value(3), "packing seeds each iteration runs on; their mean is matched");
   cl.seed(&o.seed, "first packing seed");
   o.jobs = CommandLine::local_cores();
