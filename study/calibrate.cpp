@@ -153,7 +153,7 @@ struct Runner {
       results[order[q]] = queued[q];
       results[order[q]].index = static_cast<int>(order[q]);
     }
-    for (int s = 0; s < o.seeds; ++s) collect(out[s], results, jobs, tests.size() * s, tests.size());
+    for (int s = 0; s < o.seeds; ++s) collect(out[s], results, jobs, tests, tests.size() * s);
     return out;
   }
 
@@ -185,15 +185,17 @@ struct Runner {
     return reason;
   }
 
-  static void collect(Macro& out, const std::vector<JobResult>& results, const std::vector<Job>& jobs, size_t first,
-                      size_t count) {
+  // One seed's Macro from its jobs first .. first + tests.size() (tests in job order).
+  static void collect(Macro& out, const std::vector<JobResult>& results, const std::vector<Job>& jobs,
+                      const std::vector<VirtualTest>& tests, size_t first) {
+    const size_t count = tests.size();
     try {
       bool confined_failed = false;
       for (size_t k = first; k < first + count; ++k)
         if (results[k].locked) {
           input_error("virtual test not started: process ", results[k].locker_pid, " is still writing it (",
                       jobs[k].lock_path, "; another calibration into the same folder?)");
-        } else if (results[k].exit_code != 0 && jobs[k].log_path == out.confined_run + ".log") {
+        } else if (results[k].exit_code != 0 && tests[k - first] == VirtualTest::confined) {
           const std::string reason = failure_reason(jobs[k].log_path);
           out.confined_error = "the confined test failed (exit " + std::to_string(results[k].exit_code) + ")" +
                                (reason.empty() ? "" : ": " + reason) + ", see " + jobs[k].log_path;
