@@ -316,7 +316,10 @@ void write_calibration_report(const CalibrationResult& res, const MaterialFile& 
     const Macro* any = res.final_runs.empty() ? nullptr : &res.final_runs.front();
     if (!any || !any->tension_run.empty()) all.push_back(test_figure(res, o, kTensionPlot));
     if (any && !any->brazilian_run.empty()) all.push_back(test_figure(res, o, kBrazilianPlot));
-    if (any && !any->confined_run.empty()) {
+    // a confined test without an envelope (it failed) has no curve to draw: its friction targets are "not measured"
+    const bool envelope = std::all_of(res.final_runs.begin(), res.final_runs.end(),
+                                      [](const Macro& m) { return m.confined_error.empty(); });
+    if (any && !any->confined_run.empty() && envelope) {
       all.push_back(test_figure(res, o, kConfinedPlot));
       all.push_back(envelope_figure(res, material));
     }

@@ -209,6 +209,25 @@ TEST(CalibrateReport, EveryTargetSitsInsideItsFigureWithItsOwnStyleAndBand) {
   EXPECT_NEAR(e_line[1].second / e_line[1].first, 69e3 / (1 - 0.26 * 0.26) / 100, 1e-6);  // MPa per %
 }
 
+// A chosen iteration whose confined tests failed (no run file to draw) is
+// reported with the friction target not measured and no confined figures.
+TEST(CalibrateReport, AFailedConfinedTestDrawsNoConfinedFigure) {
+  if (find_on_path("gnuplot").empty()) GTEST_SKIP() << "gnuplot not installed";
+  HandResult h("confined_failed");
+  for (Macro& m : h.res.final_runs) {
+    m.confined_run = (h.dir / "missing_confined.h5").string();
+    m.confined_error = "the confined test failed (exit 1)";
+    m.friction_angle = m.hoek_brown_mi = NAN;
+  }
+  h.res.targets.push_back({"friction_angle", 50.0, NAN, NAN, NAN, 2.0, false});
+  h.res.friction_primary = "friction_angle";
+  h.res.friction_parameter = "mu";
+  write_calibration_report(h.res, h.m, h.o);
+  EXPECT_TRUE(fs::exists(h.dir / "stress_strain_compression.png"));
+  EXPECT_FALSE(fs::exists(h.dir / "stress_strain_confined.gp"));
+  EXPECT_THAT(slurp(h.dir / "index.md"), ::testing::HasSubstr("| friction_angle | 50 | not measured |"));
+}
+
 TEST(CalibrateReport, ConvergenceIsEachErrorOverItsToleranceWithTheBandAndTheChosenIteration) {
   if (find_on_path("gnuplot").empty()) GTEST_SKIP() << "gnuplot not installed";
   HandResult h("convergence");
