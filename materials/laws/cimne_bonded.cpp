@@ -65,6 +65,11 @@ const LawSchema& cimne_bonded_schema() {
            "moment strength: a bond breaks in tension when F_n + |M_b| A r_c/(mr I) > R_n and in shear when "
            "|F_T| + |M_t| A r_c/(mr J) > R_T (3D); 1: the beam section's",
            K::ratio, R::moment_strength, 0, 0, 1.0, kPositive, kKeep, 10.0},
+          // The Mohr-Coulomb bond (docs/contact-laws.md): off at 0, and the law is then the plain one.
+          {"mub", "-",
+           "friction of the bond's shear strength: a bond breaks in shear when |F_T| > R_T + mub F_c, F_c the "
+           "compressive normal force on it (PFC's parallel-bond friction angle, tan phi_b); 0: R_T alone",
+           K::ratio, R::none, 0, 0, 0.0, kNonNegative, kKeep},
       },
       {
           {"kt_knc", "K_T/K_nc, which mostly sets nu", "kt", "knc", 0, "kt"},
@@ -95,6 +100,7 @@ CimneBonded<D>::CimneBonded(const LawParams& params, double thickness) : params_
   release_ = release == 1.0;
   kr_ = get("kr");
   mr_ = get("mr");
+  mub_ = get("mub");
   moment_ = kr_ > 0.0;
   stride_ = moment_ ? kHist + kMomentSize : kHist;
   hide_ = rn_ / knc_;
@@ -276,6 +282,8 @@ void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
       fn = kn * urn;
       central = fn - (urn_points > 0.0 ? knt_ : knc_) * urn_points;
       ft = kt_ * (ur - urn_points * n);
+      // Compression across the bond adds to its shear strength (mub = 0: R_T, the same bits).
+      const double rt = rt_ + mub_ * std::max(0.0, -fn);
       bool fail_n, fail_t;
       if constexpr (Moment) {
         section = bond_section<D>(std::min(p.r[i], p.r[j]), kr_, knt_, kt_);
@@ -285,11 +293,11 @@ void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
         store_moment<D>(h + kMoment, m);
         mom = m;
         fail_n = fn + bend * section.bend_to_force / mr_ > rn_;
-        fail_t = !fail_n && (twist > 0.0 ? ft.norm() + twist * section.twist_to_force / mr_ > rt_
-                                         : ft.squaredNorm() > rt_ * rt_);
+        fail_t = !fail_n && (twist > 0.0 ? ft.norm() + twist * section.twist_to_force / mr_ > rt
+                                         : ft.squaredNorm() > rt * rt);
       } else {
         fail_n = fn > rn_;
-        fail_t = !fail_n && ft.squaredNorm() > rt_ * rt_;
+        fail_t = !fail_n && ft.squaredNorm() > rt * rt;
       }
       if (fail_n || fail_t) {
         // Fig. 10: the bond breaks for good; its stored energy is released.

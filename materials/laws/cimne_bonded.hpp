@@ -78,6 +78,7 @@ class CimneBonded final : public ContactLaw<D> {
   bool release_ = false;   // keep the bonding reference after breakage (release = 1)
   double range_;           // interaction range factor (1: touching neighbours and the gap only)
   double kr_, mr_;         // moment-carrying bonds: stiffness and strength factors (kr = 0: none)
+  double mub_;             // friction of the bond's shear strength (Mohr-Coulomb bond; 0: R_T alone)
   bool moment_ = false;
   int stride_ = kHist;     // history doubles per contact
 };

@@ -74,7 +74,8 @@ TEST(LawSchema, CheckedParamsFillDefaults) {
   EXPECT_EQ(p.at("kr"), 0.0);  // no moment-carrying bonds: the plain law
   EXPECT_EQ(p.at("range"), 1.0);  // touching neighbours and the gap only
   EXPECT_EQ(p.at("release"), 0.0);  // the monograph's release of a broken overlapping bond
-  EXPECT_EQ(p.size(), 12u);
+  EXPECT_EQ(p.at("mub"), 0.0);  // the shear strength R_T alone
+  EXPECT_EQ(p.size(), 13u);
 }
 
 // The similarity of eq. 58–63 by hand: at s = R/R0 = 3, 3D: K × 3,
