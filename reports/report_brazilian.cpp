@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "engine/core/error.hpp"
+#include "reports/extract.hpp"
 #include "reports/report_parts.hpp"
 #include "reports/specimen.hpp"
 
@@ -23,6 +25,22 @@ double elastic_disc_compliance(int dim, double E, double nu, double t) {
   const double Ep = dim == 2 ? E / (1 - nu * nu) : E;
   const double nup = dim == 2 ? nu / (1 - nu) : nu;
   return (4 - M_PI + M_PI * nup) / (M_PI * Ep * t);
+}
+
+// The elastic limit as the uniaxial reports define it (ExtractOptions): the
+// first row where the bonds broken reach 1 % of the initial ones. The central
+// splitting starts there, at 2F/(π D t) ≈ σt in an elastic disc; how far the
+// force climbs beyond it tells how stably the cracks grow. None without it.
+std::optional<std::size_t> elastic_limit_row(const RunRecord& run) {
+  const ExtractOptions opt;
+  const auto& t = run.column("broken_tension");
+  const auto& s = run.column("broken_shear");
+  const auto it = run.series.find("bonds_intact");
+  const double initial = it == run.series.end() || it->second.empty() ? 0.0 : it->second.front();
+  const double threshold = std::max(opt.min_broken, opt.failure_fraction * initial);
+  for (std::size_t k = 0; k < t.size() && k < s.size(); ++k)
+    if (t[k] + s[k] >= threshold) return k;
+  return std::nullopt;
 }
 
 }  // namespace
@@ -49,6 +67,8 @@ ReportResult write_brazilian_report(const ReportRequest& req) {
   const std::vector<double> e_um = scaled(run.column("expansion"), 1e6);
   const auto peak = std::max_element(F.begin(), F.end());
   const std::size_t k_peak = peak - F.begin();
+  const std::optional<std::size_t> k_limit = elastic_limit_row(run);
+  const double sigma_limit = k_limit ? run.column("stress_bts")[*k_limit] : NAN;
   const int w = req.options.width, h = req.options.height;
 
   std::vector<Figure> figures;
@@ -63,6 +83,9 @@ ReportResult write_brazilian_report(const ReportRequest& req) {
     if (F.size() > 0)
       f.series.push_back({cat("peak F_max = ", num(F_max / fu.scale), " ", fu.name), {d_um[k_peak]}, {Fs[k_peak]},
                           "points pt 7 ps 1.6 lc rgb '#d62728'"});
+    if (k_limit)
+      f.series.push_back({cat("elastic limit (1 % of the bonds broken): 2F/(π D t) = ", num(sigma_limit / 1e6), " MPa"), {d_um[*k_limit]},
+                          {Fs[*k_limit]}, "points pt 6 ps 1.6 lc rgb '#2ca02c'"});
     f.width = w, f.height = h;
     figures.push_back(f);
   }
@@ -116,6 +139,7 @@ ReportResult write_brazilian_report(const ReportRequest& req) {
   j["program_version"] = attr_or_dash(run, "program_version");
   j["git_revision"] = attr_or_dash(run, "git_revision");
   j["sigma_t_bts"] = jnum(sigma_t);
+  j["elastic_limit_bts"] = jnum(sigma_limit);
   j["peak_force"] = jnum(F_max);
   j["peak_displacement"] = jnum(run.meta_or_nan("peak_displacement"));
   j["diameter"] = jnum(D);
@@ -144,6 +168,8 @@ ReportResult write_brazilian_report(const ReportRequest& req) {
   md += std::string(bts_target ? "| target σt,BTS (sigma_t_brazilian) of the material file [MPa] | "
                                 : "| target σt of the material file [MPa] | ") +
         num(target_st / 1e6) + (bts_target ? " (σt,BTS / target = " : " (σt,BTS / σt = ") + num(sigma_t / target_st, 3) + ") |\n";
+  md += "| elastic limit: 2F/(π D t) when 1 % of the bonds have broken [MPa] | " + num(sigma_limit / 1e6) + " (/ σt,BTS = " +
+        num(sigma_limit / sigma_t, 3) + ") |\n";
   md += cat("| F_max [", fu.name, "] | ", num(F_max / fu.scale), " |\n");
   md += "| δ at the peak [µm] | " + num(run.meta_or_nan("peak_displacement") * 1e6) + " |\n";
   md += "| diameter D, thickness t [mm] | " + num(D * 1e3) + ", " + num(t * 1e3) + " |\n";

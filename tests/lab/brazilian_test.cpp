@@ -133,6 +133,15 @@ TEST(Brazilian2D, DiscSplitsAtTwoFOverPiDt) {
   const auto& F = rec.column("force");
   const double D = rec.number_attr("meta.diameter");
   EXPECT_NEAR(j["sigma_t_bts"].get<double>() / (2 * *std::max_element(F.begin(), F.end()) / (M_PI * D)), 1.0, 1e-9);
+  // the elastic limit: 2F/(πDt) at the first row where the broken bonds reach 1 % of those at the start
+  const auto& intact = rec.column("bonds_intact");
+  const auto& bt = rec.column("broken_tension");
+  const auto& bs = rec.column("broken_shear");
+  std::size_t k = 0;
+  while (k < bt.size() && bt[k] + bs[k] < std::max(1.0, 0.01 * intact.front())) ++k;
+  ASSERT_LT(k, bt.size());
+  EXPECT_EQ(j["elastic_limit_bts"].get<double>(), rec.column("stress_bts")[k]);
+  EXPECT_LE(j["elastic_limit_bts"].get<double>(), j["sigma_t_bts"].get<double>());
   const double E = rec.number_attr("meta.target_E"), nu = rec.number_attr("meta.target_nu");
   const double Ep = E / (1 - nu * nu), nup = nu / (1 - nu);
   EXPECT_NEAR(j["elastic_disc_compliance"].get<double>() * (M_PI * Ep) / (4 - M_PI + M_PI * nup), 1.0, 1e-9);
