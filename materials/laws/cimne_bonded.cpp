@@ -120,7 +120,10 @@ constexpr double kSurelyApart = 1.0 + 1e-12;
 
 // eq. 54–57: rotate the stored friction spring into the current tangent
 // plane, add the trial increment, and return-map onto the Coulomb limit.
-// Returns the work dissipated by slip.
+// Returns the energy dissipated by slip, the work put in less the change of
+// the spring's energy: F_T · v_T Δt + (|F_old|² − |F_T|²)/(2 K_T). Sliding
+// steadily that is the Coulomb work F_T · v_T Δt; a spring far above the
+// limit (a bond just broken in shear under compression) adds all it sheds.
 template <int D>
 inline double friction_update(VecT<D>& ft, const VecT<D>& n, const VecT<D>& vt, double kt, double dt,
                               double limit) {
@@ -132,9 +135,8 @@ inline double friction_update(VecT<D>& ft, const VecT<D>& n, const VecT<D>& vt, 
   const double trial2 = ft.squaredNorm();
   if (trial2 <= limit * limit) return 0.0;                        // eq. 55–56: stick (no root needed)
   const double trial = std::sqrt(trial2);
-  const VecT<D> pred = ft;
   ft *= limit / trial;                                            // eq. 57 (μ|F_n|, see DESIGN.md)
-  return ft.dot(pred - ft) / kt;
+  return ft.dot(vt) * dt + 0.5 * (old2 - limit * limit) / kt;
 }
 
 // A moment-carrying bond's section (see the header): bending and twisting
@@ -253,6 +255,7 @@ void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
     Vec ft;       // tangential force on i
     double central = 0.0;  // part of fn acting through the centres (rolled bond, see below) [N]
     bool now_bonded = bonded;
+    bool just_broken = false;
     // moment-carrying bonds only: the moment on i, its bending and twisting magnitudes
     typename T::Ang mom = T::ang_zero();
     double bend = 0.0, twist = 0.0;
@@ -300,8 +303,10 @@ void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
         fail_t = !fail_n && ft.squaredNorm() > rt * rt;
       }
       if (fail_n || fail_t) {
-        // Fig. 10: the bond breaks for good; its stored energy is released.
+        // Fig. 10: the bond breaks for good; its stored energy is released,
+        // but for what the unbonded contact keeps (taken off below).
         tally.broken_bond_energy += fn * fn * half_inv_kn + ft.squaredNorm() * half_inv_kt_;
+        just_broken = true;
         if constexpr (Moment) {
           tally.broken_bond_energy += moment_energy(bend, twist, section);
           store_moment<D>(h + kMoment, T::ang_zero());
@@ -341,6 +346,8 @@ void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
         fn = knc_ * gap;  // eq. 41–42: compression only
       }
       central = 0.0;
+      if (just_broken)  // the contact's overlap and the friction spring kept from a shear break
+        tally.broken_bond_energy -= fn * fn * half_inv_knc_ + Eigen::Map<const Vec>(h + kFt).squaredNorm() * half_inv_kt_;
     }
     const Vec vr = (p.v[j] + T::cross(p.w[j], arm_j)) - (p.v[i] + T::cross(p.w[i], arm_i));  // eq. 50
     const double vrn = vr.dot(n);

@@ -8,6 +8,7 @@
 // mub = 0 is the plain law's R_T.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "engine/sim/simulation.hpp"
@@ -24,6 +25,7 @@ struct ShearBreak {
   double last_shear;   // the tangential force the bond carried on its last intact step [N]
   double last_normal;  // the normal force then, tension positive [N]
   int broke_tension, broke_shear;
+  double drift;  // |balance − balance₀| after the break, over the peak elastic energy
 };
 
 // delta_n > 0 pulls the pair apart, < 0 pushes it together; then the second
@@ -48,9 +50,15 @@ ShearBreak shear_until_break(const Pair& c, double mub, double delta_n) {
   // force at the break is then resolved to 1e-3 R_T.
   const double step = 1e-3 * c.rt / c.kt;
   sim.set_group_velocity(gb, Vec::UnitY() * (step / dt));
-  ShearBreak out{0.0, 0.0, 0, 0};
+  ShearBreak out{0.0, 0.0, 0, 0, 0.0};
+  // The clamp's work runs a step ahead of the elastic energy (it includes the move to the next positions), so
+  // the reference is taken one step into the new motion.
+  sim.step();
+  const double balance0 = sim.energy().balance();
+  double e_max = 0.0;
   for (int s = 0; s < 1000000 && sim.stats().bonds_intact > 0; ++s) {
     sim.step();
+    e_max = std::max(e_max, sim.energy().elastic);
     if (sim.stats().bonds_intact == 0) break;
     // the force on the resting particle from the moving one, split along the pair's current normal
     const Vec f = sim.groups()[ga].force;
@@ -58,6 +66,8 @@ ShearBreak shear_until_break(const Pair& c, double mub, double delta_n) {
     out.last_normal = f.dot(n);
     out.last_shear = (f - out.last_normal * n).norm();
   }
+  for (int s = 0; s < 10; ++s) sim.step();  // the broken pair slides on under friction (or stays apart)
+  out.drift = std::abs(sim.energy().balance() - balance0) / e_max;
   out.broke_tension = static_cast<int>(sim.stats().broken_tension);
   out.broke_shear = static_cast<int>(sim.stats().broken_shear);
   return out;
@@ -70,6 +80,8 @@ void broke_at(const ShearBreak& s, double strength, double rt) {
   EXPECT_GT(s.last_shear, strength - 1.001e-3 * rt);
   EXPECT_EQ(s.broke_shear, 1);
   EXPECT_EQ(s.broke_tension, 0);
+  // the clamp's work = the energy stored, released by the break, kept by the contact, dissipated by slip
+  EXPECT_LT(s.drift, 1e-3) << "energy balance through the break";
 }
 
 template <int D>
