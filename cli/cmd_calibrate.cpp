@@ -28,11 +28,17 @@ MaterialFile load_material(const std::string& what) {
 
 // Everything the calibration can be told wrong before its first virtual test:
 // the report folder, the material and options (study's check stage) and --set
-// against both protocols.
+// against each test's protocol.
 void check_before_work(const MaterialFile& m, const CalibrationOptions& o) {
   check_writable_dir(o.out_dir, "--out");
   const CalibrationOptions resolved = check_calibration(m, o);
-  for (const std::string& protocol : calibration_protocols(resolved, m.macro)) check_set_names(protocol, resolved.set);
+  const std::vector<std::string> protocols = calibration_protocols(resolved, m.macro);
+  const std::vector<VirtualTest> tests = calibration_tests(m.macro);
+  for (size_t k = 0; k < tests.size(); ++k) try {
+      check_set_names(protocols[k], test_sets(resolved.set, tests[k]));
+    } catch (const InputError& e) {  // say which test's protocol, since a --set may be scoped to one
+      input_error("the ", test_name(tests[k]), " test's protocol ", protocols[k], ": ", e.what());
+    }
 }
 
 void print_summary(const CalibrationResult& res) {
@@ -68,7 +74,8 @@ int calibrate_main(int argc, char** argv, const CalibrateCommand& command) {
   CommandLine cl(command.name, command.usage);
   cl.add()("dim", po::value(&o.dim)->default_value(2), "2 or 3")(
       "out,o", po::value(&o.out_dir), "report folder (default: <material>_calibration_<dim>d)");
-  cl.sets(&o.set, "protocol parameter name=value for every virtual test (repeatable)");
+  cl.sets(&o.set, "protocol parameter name=value for every virtual test, or test:name=value for one (compression, "
+                  "tension, brazilian, confined; e.g. brazilian:n=4500) (repeatable)");
   cl.add()("max-tests", po::value(&o.max_tests)->default_value(36), "virtual-test budget (2 to 4 per seed per iteration, by the targets; a Brazilian test beside sigma_t once per seed)")(
       "seeds", po::value(&o.seeds)->default_value(3), "packing seeds each iteration runs on; their mean is matched");
   cl.seed(&o.seed, "first packing seed");

@@ -53,6 +53,8 @@ ReportResult write_brazilian_report(const ReportRequest& req) {
   const int dim = static_cast<int>(run.number_attr("dim"));
   const double sigma_t = run.meta_or_nan("sigma_t_bts"), F_max = run.meta_or_nan("peak_force");
   const double D = run.meta_or_nan("diameter"), t = run.meta_or_nan("disc_thickness");
+  // The disc's size in particle diameters: with moment-carrying bonds σt,BTS falls with it (docs/calibration.md).
+  const double D_over_d = D / (2 * run.meta_or_nan("mean_radius"));
   // The material's Brazilian strength when it gives one, else its tensile strength.
   const bool bts_target = std::isfinite(run.meta_or_nan("target_sigma_t_brazilian"));
   const double target_st = run.meta_or_nan(bts_target ? "target_sigma_t_brazilian" : "target_sigma_t");
@@ -144,6 +146,7 @@ ReportResult write_brazilian_report(const ReportRequest& req) {
   j["peak_displacement"] = jnum(run.meta_or_nan("peak_displacement"));
   j["diameter"] = jnum(D);
   j["thickness"] = jnum(t);
+  j["diameter_over_particle_diameter"] = jnum(D_over_d);
   j["target_sigma_t"] = jnum(target_st);
   j["target_key"] = bts_target ? "sigma_t_brazilian" : "sigma_t";
   j["sigma_t_bts_over_target"] = jnum(sigma_t / target_st);
@@ -173,6 +176,7 @@ ReportResult write_brazilian_report(const ReportRequest& req) {
   md += cat("| F_max [", fu.name, "] | ", num(F_max / fu.scale), " |\n");
   md += "| δ at the peak [µm] | " + num(run.meta_or_nan("peak_displacement") * 1e6) + " |\n";
   md += "| diameter D, thickness t [mm] | " + num(D * 1e3) + ", " + num(t * 1e3) + " |\n";
+  md += "| D / mean particle diameter | " + num(D_over_d, 3) + " |\n";
   md += "| bonds broken in tension / shear | " + num(bt) + " / " + num(bs) + " |\n";
   md += "| expansion ΔD/F before the first break [m/N] | " + num(measured_c) + " (elastic disc of the target E, ν: " +
         num(elastic_c) + ") |\n";

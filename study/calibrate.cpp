@@ -116,11 +116,12 @@ struct Runner {
         Job j;
         j.argv = {exe, "run", protocol_of(o, tests[k]), "--material", mat, "--seed", seed, "--out", run};
         // every iteration tests another material on the same packings: compact each seed once
-        if (!o.set.count("packing_cache"))
+        const std::map<std::string, std::string> sets = test_sets(o.set, tests[k]);
+        if (!sets.count("packing_cache"))
           j.argv.insert(j.argv.end(), {"--set", "packing_cache=" + (fs::path(dir) / "packings").string()});
-        for (const auto& [k, v] : o.set) {
+        for (const auto& [key, v] : sets) {
           j.argv.push_back("--set");
-          j.argv.push_back(k + "=" + v);
+          j.argv.push_back(key + "=" + v);
         }
         if (tests[k] == VirtualTest::confined)
           j.argv.insert(j.argv.end(), {"--set", "confinement_ratio=" + format_g(o.confinement_ratio, 17)});
@@ -371,6 +372,7 @@ class Calibration {
     iterate();
     CalibrationStep& best = choose();
     measure_reported(best);
+    warn_small_brazilian_disc(best);
     report(best);
     return std::move(res_);
   }
@@ -705,6 +707,29 @@ class Calibration {
     if (std::isfinite(best.measured.sigma_t_brazilian)) say("  sigma_t,BTS = " + fmt(best.measured.sigma_t_brazilian) + " Pa");
   }
 
+  // With a strength extension (moment-carrying bonds) the Brazilian disc's
+  // strength falls with its size in particle diameters, toward the direct σt
+  // (bench/RESULTS.md, "The Brazilian disc's size": 3.2 σt at D/d 22, 1.16 σt
+  // at 66); the plain law's does not. A lab's disc is some 50 grains across.
+  void warn_small_brazilian_disc(const CalibrationStep& best) {
+    constexpr double kLabDiameters = 50;
+    bool extended = false;
+    for (const ParamSpec& p : law_schema(material_.law).params)
+      extended = extended || (p.is_extension() && best.params.count(p.name) && best.params.at(p.name) > 0);
+    if (!extended) return;
+    for (const Macro& seed : best.seeds) {
+      if (seed.brazilian_run.empty() || !fs::exists(seed.brazilian_run)) continue;
+      const RunRecord rec = read_run_file(seed.brazilian_run);
+      const double dd = rec.meta_or_nan("diameter") / (2 * rec.meta_or_nan("mean_radius"));
+      if (!(dd < kLabDiameters)) return;
+      res_.warnings.push_back("sigma_t_brazilian was measured on a disc " + fmt(dd, 3) +
+                              " particle diameters across; with the strength extension on, the Brazilian strength "
+                              "falls with the disc's size (3.2 sigma_t at 22 diameters, 1.16 at 66 for the moment "
+                              "granite, bench/RESULTS.md); a disc some 60 across: --set brazilian:n=4500 (2D)");
+      return;
+    }
+  }
+
   // The tests an iteration runs: those that steer the search, less the
   // confined test once it has failed (leave_out_friction).
   std::vector<VirtualTest> iteration_tests() const {
@@ -868,7 +893,7 @@ void check_friction_options(const MaterialFile& material, const CalibrationOptio
   if (!(o.confinement_ratio > 0 && o.confinement_ratio <= 1))
     input_error("--confinement-ratio = ", o.confinement_ratio, ", expected in (0, 1] (sigma_3 over the target sigma_c)");
   for (const char* key : {"confinement", "confinement_ratio"})
-    if (o.set.count(key))
+    if (test_sets(o.set, VirtualTest::confined).count(key))
       input_error("--set ", key, ": calibrate sets the confined test's sigma_3 itself (--confinement-ratio, default 0.1)");
   std::string mu;
   try {
@@ -881,7 +906,40 @@ void check_friction_options(const MaterialFile& material, const CalibrationOptio
     input_error("material '", material.name, "': first guess lacks a positive '", mu, "' (the friction targets step it)");
 }
 
+// A "<test>:name" --set names a test this calibration runs.
+void check_scoped_sets(const MaterialFile& material, const CalibrationOptions& o) {
+  const std::vector<VirtualTest> runs = calibration_tests(material.macro);
+  for (const auto& [key, value] : o.set) {
+    const size_t colon = key.find(':');
+    if (colon == std::string::npos) continue;
+    const std::string scope = key.substr(0, colon);
+    std::string names;
+    bool known = false, run = false;
+    for (VirtualTest t : {VirtualTest::compression, VirtualTest::tension, VirtualTest::brazilian, VirtualTest::confined}) {
+      names += std::string(names.empty() ? "" : ", ") + test_name(t);
+      if (scope != test_name(t)) continue;
+      known = true;
+      run = std::find(runs.begin(), runs.end(), t) != runs.end();
+    }
+    if (!known) input_error("--set ", key, "=", value, ": '", scope, "' is not a virtual test (", names, ")");
+    if (!run)
+      input_error("--set ", key, "=", value, ": the calibration of material '", material.name, "' runs no ", scope,
+                  " test (its macro targets do not need one)");
+    if (colon + 1 == key.size()) input_error("--set ", key, "=", value, ": expected <test>:name=value");
+  }
+}
+
 }  // namespace
+
+std::map<std::string, std::string> test_sets(const std::map<std::string, std::string>& set, VirtualTest test) {
+  std::map<std::string, std::string> out;
+  for (const auto& [key, value] : set)
+    if (key.find(':') == std::string::npos) out[key] = value;
+  const std::string scope = std::string(test_name(test)) + ":";
+  for (const auto& [key, value] : set)
+    if (key.compare(0, scope.size(), scope) == 0) out[key.substr(scope.size())] = value;
+  return out;
+}
 
 CalibrationOptions check_calibration(const MaterialFile& material, const CalibrationOptions& o_in) {
   CalibrationOptions o = o_in;
@@ -928,6 +986,7 @@ CalibrationOptions check_calibration(const MaterialFile& material, const Calibra
   if (o.tension_protocol.empty()) o.tension_protocol = data_dir() + "/tests_lab/uniaxial_tension_" + dimtag + ".lua";
   if (o.brazilian_protocol.empty()) o.brazilian_protocol = data_dir() + "/tests_lab/brazilian_" + dimtag + ".lua";
   if (o.confined_protocol.empty()) o.confined_protocol = data_dir() + "/tests_lab/triaxial_" + dimtag + ".lua";
+  check_scoped_sets(material, o);
   check_friction_options(material, o);
   for (const auto& p : calibration_protocols(o, t))
     if (!fs::exists(p)) input_error("calibration protocol '", p, "' does not exist");

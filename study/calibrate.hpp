@@ -50,7 +50,7 @@ struct CalibrationOptions {
   // point of the envelope beside the uniaxial peak, inside the range where
   // rock's envelope is close to straight (ISRM triaxial tests start there).
   double confinement_ratio = 0.1;
-  std::map<std::string, std::string> set;   // --set for every virtual test (specimen size, …)
+  std::map<std::string, std::string> set;   // --set for every virtual test (specimen size, …); see test_sets
   int max_tests = 36;                       // virtual tests in the iteration (one run each)
   int seeds = 3;                            // packings each iteration is measured on (their mean is matched)
   uint64_t seed = 1;                        // first packing seed
@@ -132,6 +132,12 @@ CalibrationOptions check_calibration(const MaterialFile& material, const Calibra
 // The protocol files a calibration of these targets runs (options resolved
 // by check_calibration), in job order.
 std::vector<std::string> calibration_protocols(const CalibrationOptions& resolved, const MacroTargets& targets);
+
+// The --set one virtual test runs with: the plain entries, and those scoped
+// to it as "<test>:name" (test_name: compression, tension, brazilian,
+// confined), which win over a plain one of the same name. A Brazilian disc
+// larger than the uniaxial specimens is `brazilian:n=4500`.
+std::map<std::string, std::string> test_sets(const std::map<std::string, std::string>& set, VirtualTest test);
 
 // check_calibration, then the first guess, the iteration, the choice of the
 // best iterate and the calibrated material file (study/calibrate.cpp).

@@ -142,6 +142,13 @@ TEST(Brazilian2D, DiscSplitsAtTwoFOverPiDt) {
   ASSERT_LT(k, bt.size());
   EXPECT_EQ(j["elastic_limit_bts"].get<double>(), rec.column("stress_bts")[k]);
   EXPECT_LE(j["elastic_limit_bts"].get<double>(), j["sigma_t_bts"].get<double>());
+  // the disc's size in particle diameters, against the snapshot's extent and mean radius
+  const Snapshot& s0 = rec.snapshots.front();
+  const Extent e = extent(s0);
+  double r_sum = 0;
+  for (double r : s0.r) r_sum += r;
+  const double d_mean = 2 * r_sum / static_cast<double>(s0.r.size());
+  EXPECT_NEAR(j["diameter_over_particle_diameter"].get<double>() / ((e.hi[1] - e.lo[1]) / d_mean), 1.0, 0.03);
   const double E = rec.number_attr("meta.target_E"), nu = rec.number_attr("meta.target_nu");
   const double Ep = E / (1 - nu * nu), nup = nu / (1 - nu);
   EXPECT_NEAR(j["elastic_disc_compliance"].get<double>() * (M_PI * Ep) / (4 - M_PI + M_PI * nup), 1.0, 1e-9);

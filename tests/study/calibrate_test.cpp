@@ -211,6 +211,34 @@ TEST(Calibrate, ABrazilianTargetIsMatchedByTheBrazilianTest) {
   const double rn0 = res.steps[0].params.at("rn"), rn1 = res.steps[1].params.at("rn");
   const double expected = rn0 * 8e6 / res.steps[0].measured.sigma_t_brazilian;
   EXPECT_NEAR(rn1 / expected, 1.0, 1e-9);
+  for (const std::string& w : res.warnings) EXPECT_EQ(w.find("particle diameters across"), std::string::npos) << w;
+}
+
+// With moment-carrying bonds the Brazilian strength depends on the disc's size
+// in particle diameters (bench/RESULTS.md), so a disc under 50 across is
+// named, with its D/d worked out here from the run file's geometry; the plain
+// law's is not. Bounded: one iteration, one seed, 200 particles.
+TEST(Calibrate, ASmallBrazilianDiscWithMomentBondsIsNamed) {
+  const fs::path dir = scratch("brazilian_small_disc");
+  MaterialFile m = synthetic_truth();
+  m.params["kr"] = 1.0;
+  m.params["mr"] = 10.0;
+  m.macro = {4e10, 0.2, 3e7, NAN, NAN};
+  m.macro.sigma_t_brazilian = 8e6;
+  CalibrationOptions o = small_options(dir);
+  o.max_tests = 2;
+  const CalibrationResult res = calibrate(m, o);
+  ASSERT_EQ(res.steps.size(), 1u);
+  const RunRecord rec = read_run_file(res.steps[0].seeds.at(0).brazilian_run);
+  const double dd = rec.number_attr("meta.diameter") / (2 * rec.number_attr("meta.mean_radius"));
+  ASSERT_LT(dd, 50);
+  std::string warned;
+  for (const std::string& w : res.warnings)
+    if (w.find("particle diameters across") != std::string::npos) warned = w;
+  char expected[64];
+  std::snprintf(expected, sizeof expected, "on a disc %.3g particle diameters across", dd);
+  EXPECT_THAT(warned, HasSubstr(expected));
+  EXPECT_THAT(warned, HasSubstr("--set brazilian:n=4500"));
 }
 
 // Both tensile targets: R_n follows the direct σt, so the Brazilian test,
@@ -223,7 +251,8 @@ TEST(Calibrate, BesideADirectTargetTheBrazilianTestRunsOnceOnTheChosenIteration)
   MaterialFile m = synthetic_truth();
   m.macro = {4e10, 0.2, 3e7, 8e6, NAN};
   m.macro.sigma_t_brazilian = 1.2e7;
-  const CalibrationOptions o = plain_options(dir, 5);
+  CalibrationOptions o = plain_options(dir, 5);
+  o.set["brazilian:n"] = "300";  // the Brazilian specimen alone is larger
   const CalibrationResult res = calibrate(m, o);
   ASSERT_EQ(res.steps.size(), 2u);
   EXPECT_EQ(res.virtual_tests, 5);
@@ -242,6 +271,8 @@ TEST(Calibrate, BesideADirectTargetTheBrazilianTestRunsOnceOnTheChosenIteration)
   const Macro& seed = res.steps.at(res.chosen_iteration).seeds.at(0);
   const RunRecord rec = read_run_file(seed.brazilian_run);
   ASSERT_TRUE(rec.complete());
+  EXPECT_EQ(rec.number_attr("meta.n"), 300);
+  EXPECT_EQ(read_run_file(seed.compression_run).number_attr("meta.n"), std::stod(kSmall.at("n")));
   const auto& F = rec.column("force");
   const double D = rec.number_attr("meta.diameter"), t = rec.number_attr("meta.thickness");
   const double sigma_bts = 2 * *std::max_element(F.begin(), F.end()) / (M_PI * D * t);

@@ -410,6 +410,33 @@ TEST(CalibrateSearch, ThreeDimensionalTestsAreOnCylindersByDefault) {
   EXPECT_EQ(check_calibration(m, o).set.at("shape"), "prism");
 }
 
+// A --set scoped "<test>:name" reaches that test alone and wins over the
+// plain name there; a scope that names no test, or a test the targets do not
+// run, is refused before any work.
+TEST(CalibrateSearch, ScopedSetsReachTheirTestAlone) {
+  const std::map<std::string, std::string> set = {{"n", "400"}, {"brazilian:n", "4500"}, {"compression:kappa", "0.02"}};
+  using M = std::map<std::string, std::string>;
+  EXPECT_EQ(test_sets(set, VirtualTest::brazilian), (M{{"n", "4500"}}));
+  EXPECT_EQ(test_sets(set, VirtualTest::compression), (M{{"kappa", "0.02"}, {"n", "400"}}));
+  EXPECT_EQ(test_sets(set, VirtualTest::tension), (M{{"n", "400"}}));
+  MaterialFile m = material_with_targets(kTruth);  // sigma_t: compression and tension, no Brazilian test
+  CalibrationOptions o = options("scoped", 1);
+  o.set = {{"tension:n", "300"}};
+  EXPECT_NO_THROW(check_calibration(m, o));
+  const auto refused = [&](const std::map<std::string, std::string>& s, const std::string& why) {
+    o.set = s;
+    try {
+      check_calibration(m, o);
+      ADD_FAILURE() << "accepted --set " << s.begin()->first;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(why));
+    }
+  };
+  refused({{"brazillian:n", "4500"}}, "'brazillian' is not a virtual test (compression, tension, brazilian, confined)");
+  refused({{"brazilian:n", "4500"}}, "runs no brazilian test");
+  refused({{"tension:", "1"}}, "expected <test>:name=value");
+}
+
 // Both tensile strengths given: R_n follows the direct one (the primary),
 // the Brazilian one is reported beside it. Targets in the model's own ratio
 // (1.2) are both met; a Brazilian target 1.5 × the direct one cannot be met
