@@ -58,6 +58,18 @@ ElasticConstants plane_strain_to_true(double E_prime, double nu_prime) {
   return c;
 }
 
+double significant_failure_threshold(double initial_bonds, const ExtractOptions& opt) {
+  return std::max(opt.min_broken, opt.failure_fraction * initial_bonds);
+}
+
+std::optional<std::size_t> first_significant_failure(const std::vector<double>& broken, double initial_bonds,
+                                                     const ExtractOptions& opt) {
+  const double threshold = significant_failure_threshold(initial_bonds, opt);
+  for (std::size_t i = 0; i < broken.size(); ++i)
+    if (std::isfinite(broken[i]) && broken[i] >= threshold) return i;
+  return std::nullopt;
+}
+
 RunProperties extract(const RunRecord& run, const ExtractOptions& opt) {
   RunProperties p;
   p.source = run.source.empty() ? "<memory>" : run.source;
@@ -131,16 +143,17 @@ RunProperties extract(const RunRecord& run, const ExtractOptions& opt) {
       for (std::size_t i = 0; i < rows; ++i) broken[i] = (*bt)[i] + (*bs)[i] - ((*bt)[0] + (*bs)[0]);
     }
     const double base = std::isfinite(p.bonds_initial) ? p.bonds_initial : 0.0;
-    const double threshold = std::max(opt.min_broken, opt.failure_fraction * base);
     for (std::size_t i = 0; i < rows; ++i)
-      if (ok[i] && std::isfinite(broken[i]) && broken[i] >= threshold) {
-        p.has_elastic_limit = true;
-        p.elastic_limit_index = i;
-        p.elastic_limit_stress = s * sig[i];
-        p.elastic_limit_strain = eps[i];
-        break;
-      }
-    if (!p.has_elastic_limit) p.notes.push_back(cat("no significant bond failure (", threshold, " bonds) recorded: no elastic limit"));
+      if (!ok[i]) broken[i] = kNaN;
+    if (const std::optional<std::size_t> i = first_significant_failure(broken, base, opt)) {
+      p.has_elastic_limit = true;
+      p.elastic_limit_index = *i;
+      p.elastic_limit_stress = s * sig[*i];
+      p.elastic_limit_strain = eps[*i];
+    } else {
+      p.notes.push_back(cat("no significant bond failure (", significant_failure_threshold(base, opt),
+                            " bonds) recorded: no elastic limit"));
+    }
   }
 
   if (opt.strength_only) return p;

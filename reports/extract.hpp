@@ -17,6 +17,7 @@
 // tests; reported strengths are magnitudes, reported strains keep their sign.
 #include <cstddef>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -97,6 +98,14 @@ struct RunProperties {
 // linear part (too few records in the window, R² below min_r2, E' ≤ 0;
 // not looked for with options.strength_only).
 RunProperties extract(const RunRecord& run, const ExtractOptions& options = {});
+
+// The first significant bond failure (ExtractOptions): the bonds broken it
+// takes, max(min_broken, failure_fraction × initial), and the first row whose
+// count `broken` (NaN: a row not to use) reaches it; none without one. The
+// uniaxial elastic limit and the Brazilian report's share it.
+double significant_failure_threshold(double initial_bonds, const ExtractOptions& options);
+std::optional<std::size_t> first_significant_failure(const std::vector<double>& broken, double initial_bonds,
+                                                     const ExtractOptions& options);
 
 struct ElasticConstants {
   double E = 0.0;

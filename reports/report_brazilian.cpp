@@ -32,15 +32,13 @@ double elastic_disc_compliance(int dim, double E, double nu, double t) {
 // splitting starts there, at 2F/(π D t) ≈ σt in an elastic disc; how far the
 // force climbs beyond it tells how stably the cracks grow. None without it.
 std::optional<std::size_t> elastic_limit_row(const RunRecord& run) {
-  const ExtractOptions opt;
   const auto& t = run.column("broken_tension");
   const auto& s = run.column("broken_shear");
   const auto it = run.series.find("bonds_intact");
   const double initial = it == run.series.end() || it->second.empty() ? 0.0 : it->second.front();
-  const double threshold = std::max(opt.min_broken, opt.failure_fraction * initial);
-  for (std::size_t k = 0; k < t.size() && k < s.size(); ++k)
-    if (t[k] + s[k] >= threshold) return k;
-  return std::nullopt;
+  std::vector<double> broken(std::min(t.size(), s.size()));
+  for (std::size_t k = 0; k < broken.size(); ++k) broken[k] = t[k] + s[k];
+  return first_significant_failure(broken, initial, ExtractOptions{});
 }
 
 }  // namespace

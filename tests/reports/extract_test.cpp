@@ -26,6 +26,19 @@ void expect_message(const RunRecord& run, const std::string& part, const Extract
   }
 }
 
+// The threshold: 1 % of the initial bonds, but at least one bond; rows
+// marked NaN are not used.
+TEST(Extract, FirstSignificantFailureIsOnePercentOfTheBondsAndAtLeastOne) {
+  const ExtractOptions opt;
+  EXPECT_EQ(significant_failure_threshold(50, opt), 1.0);    // 0.5 bonds: one
+  EXPECT_EQ(significant_failure_threshold(1200, opt), 12.0);
+  const std::vector<double> broken = {0, 3, NAN, 12, 20};
+  EXPECT_EQ(first_significant_failure(broken, 1200, opt), std::optional<std::size_t>(3));
+  EXPECT_EQ(first_significant_failure(broken, 300, opt), std::optional<std::size_t>(1));
+  EXPECT_EQ(first_significant_failure({0, NAN, 20}, 1200, opt), std::optional<std::size_t>(2));
+  EXPECT_FALSE(first_significant_failure(broken, 5000, opt).has_value());
+}
+
 TEST(PlaneStrain, HandComputedValues) {
   // ν' = 0.25: ν = 0.25/1.25 = 0.2, E = E'(1 − 0.04) = 0.96 E'.
   ElasticConstants c = plane_strain_to_true(10e9, 0.25);
