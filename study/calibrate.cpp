@@ -87,6 +87,24 @@ const std::string& protocol_of(const CalibrationOptions& o, VirtualTest t) {
   return o.compression_protocol;
 }
 
+// Whether these parameters switch on a strength extension of the law
+// (moment-carrying bonds, the Mohr–Coulomb bond).
+bool extended(const std::string& law, const LawParams& params) {
+  for (const ParamSpec& p : law_schema(law).params)
+    if (p.is_extension() && params.count(p.name) && params.at(p.name) > 0) return true;
+  return false;
+}
+
+// With a strength extension the Brazilian strength falls with the disc's
+// size in particle diameters toward the direct σt (bench/RESULTS.md, "The
+// Brazilian disc's size": 3.2 σt on the protocol's 22-diameter disc, 1.16 at
+// 66), where the plain law's hardly moves; a lab's disc is some 50 grains
+// across. So in 2D such a calibration's Brazilian test is on 4,500 discs
+// (D/d ≈ 66, minutes a run) unless a --set gives the size. In 3D that disc
+// would be some 40,000 spheres; the protocol's stays (and is warned of).
+// virtual_test_sets applies it.
+constexpr int kLabBrazilianDiscs2D = 4500;
+
 // The virtual tests through `demlab run`: the given tests of one parameter
 // set on every packing seed, all at once (o.jobs at a time), one Macro per
 // seed, a progress line per finished run.
@@ -116,7 +134,7 @@ struct Runner {
         Job j;
         j.argv = {exe, "run", protocol_of(o, tests[k]), "--material", mat, "--seed", seed, "--out", run};
         // every iteration tests another material on the same packings: compact each seed once
-        const std::map<std::string, std::string> sets = test_sets(o.set, tests[k]);
+        const std::map<std::string, std::string> sets = virtual_test_sets(o, material.law, params, tests[k]);
         if (!sets.count("packing_cache"))
           j.argv.insert(j.argv.end(), {"--set", "packing_cache=" + (fs::path(dir) / "packings").string()});
         for (const auto& [key, v] : sets) {
@@ -707,16 +725,11 @@ class Calibration {
     if (std::isfinite(best.measured.sigma_t_brazilian)) say("  sigma_t,BTS = " + fmt(best.measured.sigma_t_brazilian) + " Pa");
   }
 
-  // With a strength extension (moment-carrying bonds) the Brazilian disc's
-  // strength falls with its size in particle diameters, toward the direct σt
-  // (bench/RESULTS.md, "The Brazilian disc's size": 3.2 σt at D/d 22, 1.16 σt
-  // at 66); the plain law's does not. A lab's disc is some 50 grains across.
+  // The Brazilian disc of an extended law smaller than a lab's (a --set n,
+  // or 3D: virtual_test_sets) gives a σt,BTS that is the disc's size.
   void warn_small_brazilian_disc(const CalibrationStep& best) {
     constexpr double kLabDiameters = 50;
-    bool extended = false;
-    for (const ParamSpec& p : law_schema(material_.law).params)
-      extended = extended || (p.is_extension() && best.params.count(p.name) && best.params.at(p.name) > 0);
-    if (!extended) return;
+    if (!extended(material_.law, best.params)) return;
     for (const Macro& seed : best.seeds) {
       if (seed.brazilian_run.empty() || !fs::exists(seed.brazilian_run)) continue;
       const RunRecord rec = read_run_file(seed.brazilian_run);
@@ -725,7 +738,10 @@ class Calibration {
       res_.warnings.push_back("sigma_t_brazilian was measured on a disc " + fmt(dd, 3) +
                               " particle diameters across; with the strength extension on, the Brazilian strength "
                               "falls with the disc's size (3.2 sigma_t at 22 diameters, 1.16 at 66 for the moment "
-                              "granite, bench/RESULTS.md); a disc some 60 across: --set brazilian:n=4500 (2D)");
+                              "granite, bench/RESULTS.md)" + std::string(o_.dim == 2 ? "; the default disc, some 66 across, is "
+                                                                             "--set brazilian:n=4500"
+                                                                           : "; in 3D a disc that size would be some "
+                                                                             "40,000 spheres"));
       return;
     }
   }
@@ -930,6 +946,14 @@ void check_scoped_sets(const MaterialFile& material, const CalibrationOptions& o
 }
 
 }  // namespace
+
+std::map<std::string, std::string> virtual_test_sets(const CalibrationOptions& o, const std::string& law,
+                                                     const LawParams& params, VirtualTest test) {
+  std::map<std::string, std::string> sets = test_sets(o.set, test);
+  if (test == VirtualTest::brazilian && o.dim == 2 && !sets.count("n") && extended(law, params))
+    sets["n"] = std::to_string(kLabBrazilianDiscs2D);
+  return sets;
+}
 
 std::map<std::string, std::string> test_sets(const std::map<std::string, std::string>& set, VirtualTest test) {
   std::map<std::string, std::string> out;

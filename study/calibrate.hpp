@@ -139,6 +139,12 @@ std::vector<std::string> calibration_protocols(const CalibrationOptions& resolve
 // larger than the uniaxial specimens is `brazilian:n=4500`.
 std::map<std::string, std::string> test_sets(const std::map<std::string, std::string>& set, VirtualTest test);
 
+// What one virtual test of these parameters runs with: test_sets, and in 2D
+// a Brazilian disc of 4,500 discs (D/d ≈ 66) when the parameters switch on a
+// strength extension and no --set gives its n (study/calibrate.cpp says why).
+std::map<std::string, std::string> virtual_test_sets(const CalibrationOptions& resolved, const std::string& law,
+                                                     const LawParams& params, VirtualTest test);
+
 // check_calibration, then the first guess, the iteration, the choice of the
 // best iterate and the calibrated material file (study/calibrate.cpp).
 CalibrationResult calibrate(const MaterialFile& material, const CalibrationOptions& options);

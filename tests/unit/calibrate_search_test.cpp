@@ -437,6 +437,27 @@ TEST(CalibrateSearch, ScopedSetsReachTheirTestAlone) {
   refused({{"tension:", "1"}}, "expected <test>:name=value");
 }
 
+// In 2D a Brazilian test of moment-carrying bonds is on a lab-sized disc,
+// 4,500 discs (D/d ≈ 66), unless a --set gives n; the plain law's, the other
+// tests' and 3D's keep the protocol's.
+TEST(CalibrateSearch, AnExtendedLawsBrazilianDiscIsLabSizedIn2D) {
+  CalibrationOptions o;
+  LawParams moments = kTruth;
+  moments["kr"] = 1.0;
+  moments["mr"] = 10.0;
+  using M = std::map<std::string, std::string>;
+  EXPECT_EQ(virtual_test_sets(o, "cimne_bonded", moments, VirtualTest::brazilian), (M{{"n", "4500"}}));
+  EXPECT_EQ(virtual_test_sets(o, "cimne_bonded", kTruth, VirtualTest::brazilian), M{});
+  EXPECT_EQ(virtual_test_sets(o, "cimne_bonded", moments, VirtualTest::compression), M{});
+  o.set = {{"brazilian:n", "2000"}};
+  EXPECT_EQ(virtual_test_sets(o, "cimne_bonded", moments, VirtualTest::brazilian), (M{{"n", "2000"}}));
+  o.set = {{"n", "200"}};
+  EXPECT_EQ(virtual_test_sets(o, "cimne_bonded", moments, VirtualTest::brazilian), (M{{"n", "200"}}));
+  o.set.clear();
+  o.dim = 3;
+  EXPECT_EQ(virtual_test_sets(o, "cimne_bonded", moments, VirtualTest::brazilian), M{});
+}
+
 // Both tensile strengths given: R_n follows the direct one (the primary),
 // the Brazilian one is reported beside it. Targets in the model's own ratio
 // (1.2) are both met; a Brazilian target 1.5 × the direct one cannot be met
