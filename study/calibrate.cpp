@@ -427,7 +427,7 @@ class Calibration {
   // The plain law's reach is read from the shipped plain relation table of
   // the dimension, or of 2D when none ships for it.
   void choose_model() {
-    const PlainReach reach = plain_reach(o_.dim, material_.reference_radius, material_.law);
+    const StrengthReach reach = strength_reach(o_.dim, material_.reference_radius, material_.law);
     const StrengthModel m = choose_strength_model(law_schema(material_.law), o_.dim == 3 ? material_.params_3d : material_.params,
                                                   t_.sigma_c / t_.tensile_strength(), o_.extension, reach, o_.tol_sigma);
     p_ = m.params;

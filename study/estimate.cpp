@@ -125,7 +125,7 @@ Estimate estimate(const EstimateRequest& request) {
   // Without strength targets nothing asks for the extension: the plain law's elastic relations, unless forced.
   const bool elastic_only = !e.strengths && r.extension == ExtensionMode::automatic;
   e.model = choose_strength_model(law_schema(r.law), start, ratio, elastic_only ? ExtensionMode::off : r.extension,
-                                  plain_reach(r.dim, R_table, r.law), CalibrationOptions{}.tol_sigma);
+                                  strength_reach(r.dim, R_table, r.law), CalibrationOptions{}.tol_sigma);
   if (elastic_only) e.model.reason = "no sigma_c/sigma_t target asks for the strength extension";
   for (const auto& [name, v] : e.model.params)
     if (!start.count(name) || start.at(name) != v) e.origin[name] = "the extension's";

@@ -519,8 +519,8 @@ std::string relation_table_path(const std::string& option, int dim, bool extende
   return option == "auto" ? shipped_relation_table(dim, extended) : option;
 }
 
-PlainReach plain_reach(int dim, double R, const std::string& law) {
-  PlainReach reach;
+StrengthReach strength_reach(int dim, double R, const std::string& law) {
+  StrengthReach reach;
   for (int d : {dim, 2}) {
     reach.source = shipped_relation_table(d);
     if (reach.source.empty()) continue;
@@ -528,6 +528,9 @@ PlainReach plain_reach(int dim, double R, const std::string& law) {
     if (d != dim) reach.source += ", standing in for the table of the dimension, which does not ship";
     break;
   }
+  reach.extended_source = shipped_relation_table(dim, true);
+  if (!reach.extended_source.empty())
+    reach.extended_ratio_max = load_relation_table(reach.extended_source, R, law).ratio_max;
   return reach;
 }
 

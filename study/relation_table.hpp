@@ -117,7 +117,8 @@ std::string shipped_relation_table(int dim, bool extended = false);
 std::string relation_table_path(const std::string& option, int dim, bool extended);
 
 // The plain law's reach in σc/σt, from the shipped plain table of the
-// dimension, or of 2D when none ships for it (the source then says so).
-PlainReach plain_reach(int dim, double reference_radius, const std::string& law);
+// dimension, or of 2D when none ships for it (the source then says so), and
+// the extension's, from the shipped moment table of the dimension (0 when none ships).
+StrengthReach strength_reach(int dim, double reference_radius, const std::string& law);
 
 }  // namespace demlab

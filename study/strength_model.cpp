@@ -51,7 +51,7 @@ ExtensionMode parse_extension_mode(const std::string& s) {
 }
 
 StrengthModel choose_strength_model(const LawSchema& schema, const LawParams& start, double target_ratio,
-                                    ExtensionMode mode, const PlainReach& reach, double tol_sigma) {
+                                    ExtensionMode mode, const StrengthReach& reach, double tol_sigma) {
   const auto ext = extension_params(schema);
   const std::string ratio = format_g(target_ratio, 4);
   if (mode == ExtensionMode::off) return plain(ext, start, "--extension off");
@@ -66,9 +66,14 @@ StrengthModel choose_strength_model(const LawSchema& schema, const LawParams& st
   if (!(reach.ratio_max > 0))
     return plain(ext, start, "no relation table of the plain law tells its reach in sigma_c/sigma_t");
   const std::string where = " (the largest of the relation table " + reach.source + ")";
-  if (target_ratio > reach.ratio_max * (1 + tol_sigma))
-    return extended(ext, start, "target sigma_c/sigma_t = " + ratio + " is beyond the plain law's reach of " +
-                                    format_g(reach.ratio_max, 3) + where);
+  const std::string beyond_plain =
+      "target sigma_c/sigma_t = " + ratio + " is beyond the plain law's reach of " + format_g(reach.ratio_max, 3) + where;
+  if (reach.extended_ratio_max > 0 && target_ratio > reach.extended_ratio_max * (1 + tol_sigma))
+    return plain(ext, start,
+                 beyond_plain + " and the extension's of " + format_g(reach.extended_ratio_max, 3) + " (" +
+                     reach.extended_source + "): sigma_c is out of reach either way, and the plain law keeps E and nu "
+                     "in reach (--extension on to take the extension anyway)");
+  if (target_ratio > reach.ratio_max * (1 + tol_sigma)) return extended(ext, start, beyond_plain);
   return plain(ext, start, "target sigma_c/sigma_t = " + ratio + " is within the plain law's reach of " +
                                format_g(reach.ratio_max, 3) + where);
 }

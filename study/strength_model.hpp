@@ -24,18 +24,25 @@ struct StrengthModel {
   std::string reason;  // one sentence, for the terminal and the report
 };
 
-// What the plain law is known to reach, from a relation table of a plain sweep.
-struct PlainReach {
-  double ratio_max = 0.0;  // the largest σc/σt of the table (0: unknown)
-  std::string source;      // the table's path
+// What the plain law and its extension are known to reach in σc/σt, from
+// the relation tables of a plain sweep and of one with the extension on.
+struct StrengthReach {
+  double ratio_max = 0.0;           // the largest σc/σt of the plain table (0: unknown)
+  std::string source;               // its path
+  double extended_ratio_max = 0.0;  // the largest of the extension's table (0: unknown)
+  std::string extended_source;
 };
 
 // The choice for a target σc/σt. In automatic mode the extension goes on
 // when the material's parameters already switch it on (a value other than
 // its default), or when the target exceeds the plain reach by more than
-// tol_sigma; it stays off when the law has none or no reach is known.
+// tol_sigma, unless it exceeds the extension's known reach by as much too:
+// σc is then out of reach either way, and the plain law keeps E and ν in
+// reach, which the extension can lose when bonds break inside the modulus
+// window (sandstone_berea in 3D, docs/calibration.md). It stays off when the
+// law has none or no plain reach is known.
 // InputError for mode `on` with a law that has no extension.
 StrengthModel choose_strength_model(const LawSchema& schema, const LawParams& start, double target_ratio,
-                                    ExtensionMode mode, const PlainReach& reach, double tol_sigma);
+                                    ExtensionMode mode, const StrengthReach& reach, double tol_sigma);
 
 }  // namespace demlab

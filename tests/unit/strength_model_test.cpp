@@ -13,9 +13,9 @@ namespace demlab {
 namespace {
 
 const LawParams kPlain{{"knc", 1e10}, {"knt", 1e10}, {"kt", 3e9}, {"rn", 1e4}, {"rt", 4e4}, {"mu", 0.5}};
-const PlainReach kReach{3.0, "relations_2d.csv"};
+const StrengthReach kReach{3.0, "relations_2d.csv", 0.0, ""};  // the extension's reach unknown
 
-TEST(StrengthModel, ATargetBeyondThePlainReachSwitchesTheExtensionOn) {
+TEST(StrengthModel, ATargetBeyondTheStrengthReachSwitchesTheExtensionOn) {
   const StrengthModel m =
       choose_strength_model(law_schema("cimne_bonded"), kPlain, 21.5, ExtensionMode::automatic, kReach, 0.05);
   EXPECT_TRUE(m.extended);
@@ -34,6 +34,20 @@ TEST(StrengthModel, ATargetWithinTheTolerantReachKeepsThePlainLaw) {
   const StrengthModel m = choose_strength_model(s, kPlain, 2.0, ExtensionMode::automatic, kReach, 0.05);
   EXPECT_EQ(m.params.count("kr"), 0u);
   EXPECT_EQ(m.name, "plain law");
+}
+
+// Beyond the extension's reach too (by more than the tolerance), σc is out
+// of reach either way and the plain law is kept; within it, the extension.
+TEST(StrengthModel, ATargetBeyondBothReachesKeepsThePlainLaw) {
+  const StrengthReach both{3.0, "relations_2d.csv", 20.0, "relations_moment_2d.csv"};
+  const LawSchema& s = law_schema("cimne_bonded");
+  const StrengthModel m = choose_strength_model(s, kPlain, 63.0, ExtensionMode::automatic, both, 0.05);
+  EXPECT_FALSE(m.extended);
+  EXPECT_EQ(m.params.count("kr"), 0u);
+  EXPECT_THAT(m.reason, ::testing::HasSubstr("and the extension's of 20 (relations_moment_2d.csv)"));
+  EXPECT_TRUE(choose_strength_model(s, kPlain, 20.9, ExtensionMode::automatic, both, 0.05).extended);  // ≤ 21
+  EXPECT_FALSE(choose_strength_model(s, kPlain, 21.1, ExtensionMode::automatic, both, 0.05).extended);
+  EXPECT_TRUE(choose_strength_model(s, kPlain, 63.0, ExtensionMode::on, both, 0.05).extended);
 }
 
 TEST(StrengthModel, TheMaterialsOwnExtensionValuesAreKept) {
