@@ -34,11 +34,13 @@ void check_before_work(const MaterialFile& m, const CalibrationOptions& o) {
   const CalibrationOptions resolved = check_calibration(m, o);
   const std::vector<std::string> protocols = calibration_protocols(resolved, m.macro);
   const std::vector<VirtualTest> tests = calibration_tests(m.macro);
-  for (size_t k = 0; k < tests.size(); ++k) try {
+  for (size_t k = 0; k < tests.size(); ++k) {
+    try {
       check_set_names(protocols[k], test_sets(resolved.set, tests[k]));
-    } catch (const InputError& e) {  // say which test's protocol, since a --set may be scoped to one
-      input_error("the ", test_name(tests[k]), " test's protocol ", protocols[k], ": ", e.what());
+    } catch (const InputError& e) {  // a --set may be scoped to one test: say which test refused it
+      input_error("the ", test_name(tests[k]), " test: ", e.what(), " (", protocols[k], ")");
     }
+  }
 }
 
 void print_summary(const CalibrationResult& res) {
@@ -100,7 +102,8 @@ int calibrate_main(int argc, char** argv, const CalibrateCommand& command) {
       "or 'none' (the material's own parameters)")(
       "extension", po::value(&extension)->default_value("auto"),
       "the law's strength extension (moment-carrying bonds for cimne_bonded): 'auto' switches it on when the "
-      "target sigma_c/sigma_t is beyond the plain law's reach or the material sets it, 'on', 'off'")(
+      "target sigma_c/sigma_t is beyond the plain law's reach (and not beyond the extension's table too) or the "
+      "material sets it, 'on', 'off'")(
       "quiet,q", po::bool_switch(&o.quiet), "no iteration lines");
   cl.positional("material", &material);
   if (!cl.parse(argc, argv)) return kExitOk;

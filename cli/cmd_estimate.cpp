@@ -40,7 +40,7 @@ int cmd_estimate(int argc, char** argv) {
       "law", po::value(&r.law), "contact law (default: the default material's, cimne_bonded)")(
       "extension", po::value(&extension)->default_value("auto"),
       "the law's strength extension as calibrate chooses it: 'auto' (on when the target sigma_c/sigma_t is beyond "
-      "the plain law's reach), 'on', 'off'")(
+      "the plain law's reach and not beyond the extension's table too), 'on', 'off'")(
       "radius", po::value(&r.radius), "reference radius of the parameters [m] (default: the default material's, 0.001)")(
       "density", po::value(&r.density), "density for the material file [kg/m3] (default: the default material's, 2650)")(
       "name", po::value(&r.name)->default_value("estimate"), "the material file's name")(

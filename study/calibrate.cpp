@@ -87,22 +87,14 @@ const std::string& protocol_of(const CalibrationOptions& o, VirtualTest t) {
   return o.compression_protocol;
 }
 
-// Whether these parameters switch on a strength extension of the law
-// (moment-carrying bonds, the Mohr–Coulomb bond).
-bool extended(const std::string& law, const LawParams& params) {
-  for (const ParamSpec& p : law_schema(law).params)
-    if (p.is_extension() && params.count(p.name) && params.at(p.name) > 0) return true;
-  return false;
-}
-
-// With a strength extension the Brazilian strength falls with the disc's
-// size in particle diameters toward the direct σt (bench/RESULTS.md, "The
-// Brazilian disc's size": 3.2 σt on the protocol's 22-diameter disc, 1.16 at
-// 66), where the plain law's hardly moves; a lab's disc is some 50 grains
-// across. So in 2D such a calibration's Brazilian test is on 4,500 discs
-// (D/d ≈ 66, minutes a run) unless a --set gives the size. In 3D that disc
-// would be some 40,000 spheres; the protocol's stays (and is warned of).
-// virtual_test_sets applies it.
+// With the strength extension (moment-carrying bonds) the Brazilian strength
+// falls with the disc's size in particle diameters toward the direct σt
+// (bench/RESULTS.md, "The Brazilian disc's size": 3.2 σt on the protocol's
+// 22-diameter disc, 1.16 at 66), where the plain law's hardly moves; a lab's
+// disc is some 50 grains across. So in 2D such a calibration's Brazilian test
+// on the shipped protocol is on 4,500 discs (D/d ≈ 66, minutes a run) unless
+// a --set gives the size. In 3D that disc would be some 40,000 spheres; the
+// protocol's stays (and is warned of). virtual_test_sets applies it.
 constexpr int kLabBrazilianDiscs2D = 4500;
 
 // The virtual tests through `demlab run`: the given tests of one parameter
@@ -725,23 +717,29 @@ class Calibration {
     if (std::isfinite(best.measured.sigma_t_brazilian)) say("  sigma_t,BTS = " + fmt(best.measured.sigma_t_brazilian) + " Pa");
   }
 
-  // The Brazilian disc of an extended law smaller than a lab's (a --set n,
-  // or 3D: virtual_test_sets) gives a σt,BTS that is the disc's size.
+  // On a disc smaller than a lab's (a --set n, or 3D: virtual_test_sets) an
+  // extended law's σt,BTS measures the disc's size as much as the material.
   void warn_small_brazilian_disc(const CalibrationStep& best) {
     constexpr double kLabDiameters = 50;
-    if (!extended(material_.law, best.params)) return;
+    if (!extension_switched_on(law_schema(material_.law), best.params)) return;
     for (const Macro& seed : best.seeds) {
-      if (seed.brazilian_run.empty() || !fs::exists(seed.brazilian_run)) continue;
-      const RunRecord rec = read_run_file(seed.brazilian_run);
-      const double dd = rec.meta_or_nan("diameter") / (2 * rec.meta_or_nan("mean_radius"));
-      if (!(dd < kLabDiameters)) return;
+      double dd = NAN;
+      try {
+        if (seed.brazilian_run.empty() || !fs::exists(seed.brazilian_run)) continue;
+        const RunRecord rec = read_run_file(seed.brazilian_run);
+        dd = rec.meta_or_nan("diameter") / (2 * rec.meta_or_nan("mean_radius"));
+      } catch (const std::exception&) {
+        continue;  // a failed run is named in the messages already
+      }
+      if (!std::isfinite(dd)) continue;
+      if (dd >= kLabDiameters) return;
       res_.warnings.push_back("sigma_t_brazilian was measured on a disc " + fmt(dd, 3) +
                               " particle diameters across; with the strength extension on, the Brazilian strength "
                               "falls with the disc's size (3.2 sigma_t at 22 diameters, 1.16 at 66 for the moment "
                               "granite, bench/RESULTS.md)" + std::string(o_.dim == 2 ? "; the default disc, some 66 across, is "
                                                                              "--set brazilian:n=4500"
-                                                                           : "; in 3D a disc that size would be some "
-                                                                             "40,000 spheres"));
+                                                                           : "; in 3D a disc 60 diameters across "
+                                                                             "would be some 40,000 spheres"));
       return;
     }
   }
@@ -909,8 +907,9 @@ void check_friction_options(const MaterialFile& material, const CalibrationOptio
   if (!(o.confinement_ratio > 0 && o.confinement_ratio <= 1))
     input_error("--confinement-ratio = ", o.confinement_ratio, ", expected in (0, 1] (sigma_3 over the target sigma_c)");
   for (const char* key : {"confinement", "confinement_ratio"})
-    if (test_sets(o.set, VirtualTest::confined).count(key))
-      input_error("--set ", key, ": calibrate sets the confined test's sigma_3 itself (--confinement-ratio, default 0.1)");
+    for (const std::string& typed : {std::string(key), std::string("confined:") + key})
+      if (o.set.count(typed))
+        input_error("--set ", typed, ": calibrate sets the confined test's sigma_3 itself (--confinement-ratio, default 0.1)");
   std::string mu;
   try {
     mu = law_schema(material.law).need_role(ParamRole::friction, "the friction targets").name;
@@ -950,7 +949,9 @@ void check_scoped_sets(const MaterialFile& material, const CalibrationOptions& o
 std::map<std::string, std::string> virtual_test_sets(const CalibrationOptions& o, const std::string& law,
                                                      const LawParams& params, VirtualTest test) {
   std::map<std::string, std::string> sets = test_sets(o.set, test);
-  if (test == VirtualTest::brazilian && o.dim == 2 && !sets.count("n") && extended(law, params))
+  const bool shipped = o.brazilian_protocol == data_dir() + "/tests_lab/brazilian_2d.lua";
+  if (test == VirtualTest::brazilian && o.dim == 2 && shipped && !sets.count("n") &&
+      extension_switched_on(law_schema(law), params))
     sets["n"] = std::to_string(kLabBrazilianDiscs2D);
   return sets;
 }

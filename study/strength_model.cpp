@@ -43,6 +43,10 @@ StrengthModel extended(const std::vector<const ParamSpec*>& ext, LawParams p, st
 
 }  // namespace
 
+bool extension_switched_on(const LawSchema& schema, const LawParams& params) {
+  return !switched_on(extension_params(schema), params).empty();
+}
+
 ExtensionMode parse_extension_mode(const std::string& s) {
   if (s == "auto") return ExtensionMode::automatic;
   if (s == "on") return ExtensionMode::on;
@@ -70,9 +74,10 @@ StrengthModel choose_strength_model(const LawSchema& schema, const LawParams& st
       "target sigma_c/sigma_t = " + ratio + " is beyond the plain law's reach of " + format_g(reach.ratio_max, 3) + where;
   if (reach.extended_ratio_max > 0 && target_ratio > reach.extended_ratio_max * (1 + tol_sigma))
     return plain(ext, start,
-                 beyond_plain + " and the extension's of " + format_g(reach.extended_ratio_max, 3) + " (" +
-                     reach.extended_source + "): sigma_c is out of reach either way, and the plain law keeps E and nu "
-                     "in reach (--extension on to take the extension anyway)");
+                 beyond_plain + " and the largest of the extension's table, " + format_g(reach.extended_ratio_max, 3) +
+                     " (" + reach.extended_source + "): beyond it the extension reaches the ratio, if at all, only "
+                     "with bonds breaking inside the modulus window, losing E and nu, which the plain law keeps "
+                     "(--extension on to reach for sigma_c anyway)");
   if (target_ratio > reach.ratio_max * (1 + tol_sigma)) return extended(ext, start, beyond_plain);
   return plain(ext, start, "target sigma_c/sigma_t = " + ratio + " is within the plain law's reach of " +
                                format_g(reach.ratio_max, 3) + where);

@@ -14,6 +14,10 @@ namespace demlab {
 
 enum class ExtensionMode { automatic, on, off };
 
+// Whether `params` set one of the schema's extension parameters to other than
+// its default (the extension switched on, as a material file or an iterate has it).
+bool extension_switched_on(const LawSchema& schema, const LawParams& params);
+
 // "auto", "on", "off"; InputError naming --extension otherwise.
 ExtensionMode parse_extension_mode(const std::string& s);
 
@@ -29,18 +33,19 @@ struct StrengthModel {
 struct StrengthReach {
   double ratio_max = 0.0;           // the largest σc/σt of the plain table (0: unknown)
   std::string source;               // its path
-  double extended_ratio_max = 0.0;  // the largest of the extension's table (0: unknown)
+  double extended_ratio_max = 0.0;  // the largest of the extension's table (0: none ships)
   std::string extended_source;
 };
 
 // The choice for a target σc/σt. In automatic mode the extension goes on
 // when the material's parameters already switch it on (a value other than
 // its default), or when the target exceeds the plain reach by more than
-// tol_sigma, unless it exceeds the extension's known reach by as much too:
-// σc is then out of reach either way, and the plain law keeps E and ν in
-// reach, which the extension can lose when bonds break inside the modulus
-// window (sandstone_berea in 3D, docs/calibration.md). It stays off when the
-// law has none or no plain reach is known.
+// tol_sigma, unless it exceeds the largest ratio of the extension's table by
+// as much too: beyond its samples the extension reaches the ratio, if at all,
+// only where bonds break inside the modulus window and E and ν are lost
+// (sandstone_berea: σc/σt 55–57 in 2D at ν 0.73–0.79; in 3D its elastic
+// iterates stop at 13), while the plain law keeps them (docs/calibration.md).
+// It stays off when the law has none or no plain reach is known.
 // InputError for mode `on` with a law that has no extension.
 StrengthModel choose_strength_model(const LawSchema& schema, const LawParams& start, double target_ratio,
                                     ExtensionMode mode, const StrengthReach& reach, double tol_sigma);

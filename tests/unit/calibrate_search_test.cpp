@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <unistd.h>
 
+#include "engine/core/data_dir.hpp"
 #include "engine/core/error.hpp"
 #include "materials/material_file.hpp"
 #include "study/calibrate.hpp"
@@ -442,6 +443,7 @@ TEST(CalibrateSearch, ScopedSetsReachTheirTestAlone) {
 // tests' and 3D's keep the protocol's.
 TEST(CalibrateSearch, AnExtendedLawsBrazilianDiscIsLabSizedIn2D) {
   CalibrationOptions o;
+  o.brazilian_protocol = data_dir() + "/tests_lab/brazilian_2d.lua";  // the shipped one, as check_calibration resolves it
   LawParams moments = kTruth;
   moments["kr"] = 1.0;
   moments["mr"] = 10.0;
@@ -455,6 +457,9 @@ TEST(CalibrateSearch, AnExtendedLawsBrazilianDiscIsLabSizedIn2D) {
   EXPECT_EQ(virtual_test_sets(o, "cimne_bonded", moments, VirtualTest::brazilian), (M{{"n", "200"}}));
   o.set.clear();
   o.dim = 3;
+  EXPECT_EQ(virtual_test_sets(o, "cimne_bonded", moments, VirtualTest::brazilian), M{});
+  o.dim = 2;
+  o.brazilian_protocol = "my_brazilian.lua";  // a protocol of one's own keeps its own size
   EXPECT_EQ(virtual_test_sets(o, "cimne_bonded", moments, VirtualTest::brazilian), M{});
 }
 

@@ -306,5 +306,17 @@ TEST(RelationTable, TheShippedTableLoads) {
   expect_atlas(load_relation_table(pa3, R, "cimne_bonded"), 100);
 }
 
+// What calibrate's --extension auto weighs: the plain and the moment table's largest σc/σt, of the dimension.
+TEST(RelationTable, TheStrengthReachIsTheShippedTablesLargestRatios) {
+  for (int dim : {2, 3}) {
+    const StrengthReach reach = strength_reach(dim, R, "cimne_bonded");
+    EXPECT_EQ(reach.source, shipped_relation_table(dim));
+    EXPECT_EQ(reach.extended_source, shipped_relation_table(dim, true));
+    EXPECT_EQ(reach.ratio_max, load_relation_table(reach.source, R, "cimne_bonded").ratio_max);
+    EXPECT_EQ(reach.extended_ratio_max, load_relation_table(reach.extended_source, R, "cimne_bonded").ratio_max);
+    EXPECT_GT(reach.extended_ratio_max, 4 * reach.ratio_max) << dim << "D";
+  }
+}
+
 }  // namespace
 }  // namespace demlab

@@ -44,7 +44,7 @@ TEST(StrengthModel, ATargetBeyondBothReachesKeepsThePlainLaw) {
   const StrengthModel m = choose_strength_model(s, kPlain, 63.0, ExtensionMode::automatic, both, 0.05);
   EXPECT_FALSE(m.extended);
   EXPECT_EQ(m.params.count("kr"), 0u);
-  EXPECT_THAT(m.reason, ::testing::HasSubstr("and the extension's of 20 (relations_moment_2d.csv)"));
+  EXPECT_THAT(m.reason, ::testing::HasSubstr("and the largest of the extension's table, 20 (relations_moment_2d.csv)"));
   EXPECT_TRUE(choose_strength_model(s, kPlain, 20.9, ExtensionMode::automatic, both, 0.05).extended);  // ≤ 21
   EXPECT_FALSE(choose_strength_model(s, kPlain, 21.1, ExtensionMode::automatic, both, 0.05).extended);
   EXPECT_TRUE(choose_strength_model(s, kPlain, 63.0, ExtensionMode::on, both, 0.05).extended);
