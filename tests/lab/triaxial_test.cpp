@@ -65,7 +65,9 @@ void check_confinement(const RunRecord& rec, double sigma3) {
   for (std::size_t k = 0; k <= peak; ++k) {
     lateral += -sl[k] / (peak + 1);
     const double s = -sa[k];
-    if (s >= 0.1 * top && s <= 0.5 * top) EXPECT_LE(err[k], 0.01) << "row " << k << " at " << s / top << " of the peak";
+    if (s >= 0.1 * top && s <= 0.5 * top) {
+      EXPECT_LE(err[k], 0.01) << "row " << k << " at " << s / top << " of the peak";
+    }
   }
   EXPECT_LE(median(to_peak), 0.005);
   const auto over = std::count_if(to_peak.begin(), to_peak.end(), [](double e) { return e > 0.01; });

@@ -66,7 +66,9 @@ void expect_same_as_brute_force(const Assembly<D>& a, double skin, const char* w
   // Each pair once, i < j, sorted by (i, j).
   for (size_t k = 0; k < got.size(); ++k) {
     ASSERT_LT(got[k].i, got[k].j) << what;
-    if (k > 0) ASSERT_TRUE(got[k - 1].i < got[k].i || (got[k - 1].i == got[k].i && got[k - 1].j < got[k].j)) << what;
+    if (k > 0) {
+      ASSERT_TRUE(got[k - 1].i < got[k].i || (got[k - 1].i == got[k].i && got[k - 1].j < got[k].j)) << what;
+    }
   }
   const auto expect = test::brute_force_pairs<D>(a.x, a.r, skin);
   std::set<std::pair<int, int>> g, e(expect.begin(), expect.end());

@@ -143,7 +143,9 @@ void check_first_non_finite(double factor, double typo) {
   for (const auto& [name, ok] : std::vector<std::pair<std::string, bool>>{
            {"force", finite_each(p.f[i])}, {"torque", finite_each(p.t[i])}, {"velocity", finite_each(p.v[i])},
            {"angular velocity", finite_each(p.w[i])}, {"orientation", finite_each(p.q[i])}, {"position", finite_each(p.x[i])}}) {
-    if (!ok) EXPECT_THAT(one_by_one.message, HasSubstr(name));
+    if (!ok) {
+      EXPECT_THAT(one_by_one.message, HasSubstr(name));
+    }
   }
   std::printf("%dD dt x%g stiffness x%g: \"%s\"\n", D, factor, typo, one_by_one.message.c_str());
 
