@@ -930,7 +930,7 @@ void check_scoped_sets(const MaterialFile& material, const CalibrationOptions& o
     const std::string scope = key.substr(0, colon);
     std::string names;
     bool known = false, run = false;
-    for (VirtualTest t : {VirtualTest::compression, VirtualTest::tension, VirtualTest::brazilian, VirtualTest::confined}) {
+    for (VirtualTest t : kVirtualTests) {
       names += std::string(names.empty() ? "" : ", ") + test_name(t);
       if (scope != test_name(t)) continue;
       known = true;

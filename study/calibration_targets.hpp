@@ -20,6 +20,8 @@ namespace demlab {
 // at CalibrationOptions::confinement_ratio × the target σc): with the
 // uniaxial peak, the two points of the friction targets' envelope.
 enum class VirtualTest { compression, tension, brazilian, confined };
+inline constexpr VirtualTest kVirtualTests[] = {VirtualTest::compression, VirtualTest::tension, VirtualTest::brazilian,
+                                               VirtualTest::confined};
 
 inline const char* test_name(VirtualTest t) {
   switch (t) {
@@ -60,7 +62,7 @@ inline bool given(const MacroTargets& t, const CalibrationTarget& row) { return 
 // The virtual tests of one packing seed for these targets, in job order.
 inline std::vector<VirtualTest> calibration_tests(const MacroTargets& t) {
   std::vector<VirtualTest> out;
-  for (VirtualTest test : {VirtualTest::compression, VirtualTest::tension, VirtualTest::brazilian, VirtualTest::confined})
+  for (VirtualTest test : kVirtualTests)
     for (const CalibrationTarget& row : calibration_targets())
       if (given(t, row) && std::find(row.tests.begin(), row.tests.end(), test) != row.tests.end()) {
         out.push_back(test);
