@@ -13,6 +13,7 @@
 #include "cli/exit_codes.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/thread_pool.hpp"
+#include "materials/laws/cimne_bonded_lanes.hpp"
 
 
 namespace demlab::cli {
@@ -23,6 +24,7 @@ nlohmann::ordered_json to_json(const bench::CaseResult& r) {
   j["case"] = r.name;
   j["dim"] = r.dim;
   j["threads"] = r.threads;
+  j["simd"] = bonded_lanes_enabled() ? "avx2" : "off";  // $DEMLAB_SIMD
   j["particles"] = r.particles;
   j["contacts"] = r.contacts;
   j["mean_contacts"] = std::round(r.mean_contacts);

@@ -18,6 +18,7 @@
 #include "engine/io/run_file.hpp"
 #include "engine/laws/registry.hpp"
 #include "materials/laws/builtin_laws.hpp"
+#include "materials/laws/cimne_bonded_lanes.hpp"
 
 namespace {
 
@@ -124,6 +125,14 @@ int main(int argc, char** argv) {
       std::cerr << "demlab: error: DEMLAB_LAW_PLUGINS: " << e.what() << "\n";
       return demlab::cli::kExitBadInput;
     }
+  }
+  if (const char* simd = std::getenv("DEMLAB_SIMD"); simd && *simd) {
+    const std::string v = simd;
+    if (v != "auto" && v != "off") {
+      std::cerr << "demlab: error: DEMLAB_SIMD='" << v << "': expected auto or off\n";
+      return demlab::cli::kExitBadInput;
+    }
+    demlab::set_bonded_lanes_enabled(v == "auto");
   }
   if (argc < 2) {
     usage(std::cerr);

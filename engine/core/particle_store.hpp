@@ -64,8 +64,8 @@ struct ParticleStore {
     f.push_back(Vec::Zero());
     w.push_back(T::ang_zero());
     t.push_back(T::ang_zero());
-    q.push_back(Rot());
-    if constexpr (D == 3) q.back().setIdentity();
+    if constexpr (D == 3) q.push_back(Rot::Identity());
+    else q.push_back(Rot());
     r.push_back(radius);
     m.push_back(0.0);
     inv_m.push_back(0.0);

@@ -108,6 +108,7 @@ CimneBonded<D>::CimneBonded(const LawParams& params, double thickness) : params_
   half_inv_knt_ = 0.5 / knt_;
   // No tangential spring stores no energy (and 0 · ∞ would be NaN).
   half_inv_kt_ = kt_ > 0.0 ? 0.5 / kt_ : 0.0;
+  lanes_ = D == 3 && !release_ && bonded_lanes_enabled();
 }
 
 namespace {
@@ -191,6 +192,76 @@ inline double moment_energy(double bend, double twist, const BondSection& s) {
   return 0.5 * bend * bend / s.kb + (s.ktw > 0.0 ? 0.5 * twist * twist / s.ktw : 0.0);
 }
 
+// Four contacts' outcome from the lanes into the tally and the particles,
+// contact by contact in order, as the scalar loop adds them.
+inline void add_lanes(ContactBatch<3>& b, const int* ks, const LaneOutcome& out, bool bonds, LawTally& tally) {
+  for (int l = 0; l < 4; ++l) {
+    if (bonds) ++tally.bonds_intact;
+    else tally.friction_work += out.friction_work[l];
+    tally.damping_work += out.damping_work[l];
+    if (b.instant) {
+      tally.elastic_energy += out.elastic_energy[l];
+      tally.force_sum += out.force_norm[l];
+    }
+    ++tally.active;
+    const auto col = [l](const double (&a)[3][4]) { return Eigen::Vector3d(a[0][l], a[1][l], a[2][l]); };
+    const Pair pr = b.pairs[ks[l]];
+    b.emit(ks[l], pr.i, pr.j, col(out.f), col(out.ti), col(out.tj));
+  }
+}
+
+// A 3D batch four contacts at a time where the lanes take them
+// (cimne_bonded_lanes.hpp): each contact joins the queue of its kind (intact
+// bonds of the plain law, or unbonded contacts within reach), and a queue of
+// four goes through the lanes. A candidate apart goes through the scalar
+// loop at once: it adds nothing to the particles. The queue holds one kind
+// and is emptied through the scalar loop, in order, before a contact of the
+// other kind or one the lanes do not take (a moment-carrying bond), so every
+// particle receives its forces in contact order, as from the scalar loop.
+template <bool Moment, class One>
+inline void lane_loop(ContactBatch<3>& b, const LaneConstants& c, LawTally& tally, const One& one) {
+  using Law = CimneBonded<3>;
+  constexpr int stride = Moment ? Law::kHist + Law::kMomentSize : Law::kHist;
+  const ParticleStore<3>& p = *b.p;
+  int queue[4];
+  int queued = 0;
+  bool queued_bonds = false;
+  const auto flush = [&] {
+    for (int q = 0; q < queued; ++q) one(queue[q]);
+    queued = 0;
+  };
+  for (int k = b.begin; k < b.end; ++k) {
+    const bool bonded = b.history[static_cast<size_t>(k) * stride + Law::kBeta] != 0.0;
+    if (bonded && Moment) {
+      flush();
+      one(k);
+      continue;
+    }
+    if (!bonded) {
+      const int i = b.pairs[k].i, j = b.pairs[k].j;
+      const double reach = p.r[i] + p.r[j];
+      if ((p.x[j] - p.x[i]).squaredNorm() > reach * reach * kSurelyApart) {
+        one(k);
+        continue;
+      }
+    }
+    if (queued > 0 && queued_bonds != bonded) flush();
+    queued_bonds = bonded;
+    queue[queued++] = k;
+    if (queued < 4) continue;
+    LaneOutcome out;
+    const bool taken = bonded ? bonded_lanes_3d(p, b.pairs, b.history, queue, c, out)
+                              : touching_lanes_3d(p, b.pairs, b.history, stride, queue, c, out);
+    if (!taken) {
+      flush();
+      continue;
+    }
+    add_lanes(b, queue, out, bonded, tally);
+    queued = 0;
+  }
+  flush();
+}
+
 }  // namespace
 
 // The plain law and the one with moment-carrying bonds are two instances of
@@ -216,7 +287,8 @@ void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
   LawTally tally;
   const double dt = b.dt;
   const bool instant = b.instant;
-  for (int k = b.begin; k < b.end; ++k) {
+  // One contact through the scalar loop: the reference the lanes reproduce.
+  const auto one = [&](int k) __attribute__((always_inline)) {
     const int i = b.pairs[k].i, j = b.pairs[k].j;
     double* h = b.history + static_cast<size_t>(k) * stride;
     const auto apart = [&] {  // a Verlet candidate not touching: a third of a dense packing's list
@@ -239,13 +311,13 @@ void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
     // below finds apart too, and the results keep their bits.
     if (!bonded && d2 > reach * reach * kSurelyApart) {
       apart();
-      continue;
+      return;
     }
     const double dist = std::sqrt(d2);          // d.norm(), bit for bit
     const double gap = dist - p.r[i] - p.r[j];  // eq. 43
     if (!bonded && gap > 0.0) {
       apart();
-      continue;
+      return;
     }
     const Vec n = d / dist;
     Vec arm_i, arm_j;
@@ -321,7 +393,7 @@ void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
         for (int c = 0; c < D; ++c) h[kFt + c] = fail_t ? ft[c] : 0.0;
         if (gap > 0.0) {
           b.emit_none(k);
-          continue;
+          return;
         }
       } else {
         ++tally.bonds_intact;
@@ -374,7 +446,15 @@ void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
     } else {
       b.emit(k, i, j, f, T::cross(arm_i, f_off), -T::cross(arm_j, f_off));
     }
+  };
+  if constexpr (D == 3 && !Release) {
+    if (lanes_) {
+      lane_loop<Moment>(b, lane_constants(dt), tally, one);
+      *b.tally += tally;
+      return;
+    }
   }
+  for (int k = b.begin; k < b.end; ++k) one(k);
   *b.tally += tally;
 }
 

@@ -24,6 +24,7 @@
 // F_n + |M_b| A r_c/(mr I) > R_n and in shear when |F_T| + |M_t| A r_c/(mr J) > R_T.
 #include "engine/laws/contact_law.hpp"
 #include "engine/laws/law_schema.hpp"
+#include "materials/laws/cimne_bonded_lanes.hpp"
 
 namespace demlab {
 
@@ -56,6 +57,11 @@ class CimneBonded final : public ContactLaw<D> {
   void sample_walls(const WallSampleBatch<D>& batch) const override;
   const LawParams& params() const override { return params_; }
 
+  // What the four-lane kernels read (cimne_bonded_lanes.hpp).
+  LaneConstants lane_constants(double dt) const {
+    return {knc_, knt_, kt_, rn_, rt_, mub_, hide_, xi_, mu_, dt, half_inv_knc_, half_inv_knt_, half_inv_kt_};
+  }
+
   static constexpr int kBeta = 0, kRc1 = 1, kRc2 = 1 + D, kFt = 1 + 2 * D, kHist = 1 + 3 * D;
   static constexpr int kMoment = kHist, kMomentSize = D == 2 ? 1 : 3;
   // release = 1: once the bond is broken, r_c1's first slot holds the
@@ -80,6 +86,7 @@ class CimneBonded final : public ContactLaw<D> {
   double kr_, mr_;         // moment-carrying bonds: stiffness and strength factors (kr = 0: none)
   double mub_;             // friction of the bond's shear strength (Mohr-Coulomb bond; 0: R_T alone)
   bool moment_ = false;
+  bool lanes_ = false;     // 3D, release = 0: contacts four at a time (cimne_bonded_lanes.hpp)
   int stride_ = kHist;     // history doubles per contact
 };
 

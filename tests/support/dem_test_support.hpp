@@ -82,10 +82,13 @@ std::vector<std::pair<int, int>> brute_force_pairs(const std::vector<typename Di
 // particle is of a second, stiffer rock, and the pairs of the two rocks have
 // a law of their own: three laws, each with its own contact list.
 template <int D>
-void bonded_crush(Simulation<D>& sim, std::array<int, 3> cells_per_axis, uint64_t seed = 7, bool two_laws = false) {
+void bonded_crush(Simulation<D>& sim, std::array<int, 3> cells_per_axis, uint64_t seed = 7, bool two_laws = false,
+                  const LawParams& rock_extra = {}) {
   using Vec = typename Dim<D>::Vec;
   const double r0 = 1e-3;
-  sim.add_material(cimne("rock", 2600, 1e7, 5e6, 3e6, 40.0, 60.0, 0.5, 0.1));
+  Material rock = cimne("rock", 2600, 1e7, 5e6, 3e6, 40.0, 60.0, 0.5, 0.1);
+  for (const auto& [key, value] : rock_extra) rock.params[key] = value;  // e.g. moment-carrying bonds
+  sim.add_material(rock);
   if (two_laws) {
     sim.add_material(cimne("stiff_rock", 2700, 2e7, 1e7, 6e6, 50.0, 70.0, 0.6, 0.1));
     sim.set_interaction(0, 1, "cimne_bonded",
