@@ -108,7 +108,7 @@ CimneBonded<D>::CimneBonded(const LawParams& params, double thickness) : params_
   half_inv_knt_ = 0.5 / knt_;
   // No tangential spring stores no energy (and 0 · ∞ would be NaN).
   half_inv_kt_ = kt_ > 0.0 ? 0.5 / kt_ : 0.0;
-  lanes_ = D == 3 && !release_ && bonded_lanes_enabled();
+  lanes_ = !release_ && bonded_lanes_enabled();
 }
 
 namespace {
@@ -194,7 +194,10 @@ inline double moment_energy(double bend, double twist, const BondSection& s) {
 
 // Four contacts' outcome from the lanes into the tally and the particles,
 // contact by contact in order, as the scalar loop adds them.
-inline void add_lanes(ContactBatch<3>& b, const int* ks, const LaneOutcome& out, bool bonds, LawTally& tally) {
+template <int D, bool Moment>
+inline void add_lanes(ContactBatch<D>& b, const int* ks, const LaneOutcome& out, bool bonds, LawTally& tally) {
+  using Vec = typename Dim<D>::Vec;
+  using Ang = typename Dim<D>::Ang;
   for (int l = 0; l < 4; ++l) {
     if (bonds) ++tally.bonds_intact;
     else tally.friction_work += out.friction_work[l];
@@ -204,25 +207,33 @@ inline void add_lanes(ContactBatch<3>& b, const int* ks, const LaneOutcome& out,
       tally.force_sum += out.force_norm[l];
     }
     ++tally.active;
-    const auto col = [l](const double (&a)[3][4]) { return Eigen::Vector3d(a[0][l], a[1][l], a[2][l]); };
+    if (Moment && bonds && b.instant) tally.elastic_energy += out.moment_energy[l];
+    const auto vec = [l](const double (&a)[3][4]) {
+      if constexpr (D == 2) return Vec(a[0][l], a[1][l]);
+      else return Vec(a[0][l], a[1][l], a[2][l]);
+    };
+    const auto ang = [&](const double (&a)[3][4]) {
+      if constexpr (D == 2) return Ang(a[0][l]);
+      else return vec(a);
+    };
     const Pair pr = b.pairs[ks[l]];
-    b.emit(ks[l], pr.i, pr.j, col(out.f), col(out.ti), col(out.tj));
+    b.emit(ks[l], pr.i, pr.j, vec(out.f), ang(out.ti), ang(out.tj));
   }
 }
 
-// A 3D batch four contacts at a time where the lanes take them
-// (cimne_bonded_lanes.hpp): each contact joins the queue of its kind (intact
-// bonds of the plain law, or unbonded contacts within reach), and a queue of
+// A batch four contacts at a time where the lanes take them
+// (cimne_bonded_lanes.hpp): each contact joins the queue of its kind (bonds,
+// or unbonded contacts within reach), and a queue of
 // four goes through the lanes. A candidate apart goes through the scalar
 // loop at once: it adds nothing to the particles. The queue holds one kind
 // and is emptied through the scalar loop, in order, before a contact of the
-// other kind or one the lanes do not take (a moment-carrying bond), so every
-// particle receives its forces in contact order, as from the scalar loop.
-template <bool Moment, class One>
-inline void lane_loop(ContactBatch<3>& b, const LaneConstants& c, LawTally& tally, const One& one) {
-  using Law = CimneBonded<3>;
+// other kind, and when the lanes decline four, so every particle receives
+// its forces in contact order, as from the scalar loop.
+template <int D, bool Moment, class One>
+inline void lane_loop(ContactBatch<D>& b, const LaneConstants& c, LawTally& tally, const One& one) {
+  using Law = CimneBonded<D>;
   constexpr int stride = Moment ? Law::kHist + Law::kMomentSize : Law::kHist;
-  const ParticleStore<3>& p = *b.p;
+  const ParticleStore<D>& p = *b.p;
   int queue[4];
   int queued = 0;
   bool queued_bonds = false;
@@ -232,11 +243,6 @@ inline void lane_loop(ContactBatch<3>& b, const LaneConstants& c, LawTally& tall
   };
   for (int k = b.begin; k < b.end; ++k) {
     const bool bonded = b.history[static_cast<size_t>(k) * stride + Law::kBeta] != 0.0;
-    if (bonded && Moment) {
-      flush();
-      one(k);
-      continue;
-    }
     if (!bonded) {
       const int i = b.pairs[k].i, j = b.pairs[k].j;
       const double reach = p.r[i] + p.r[j];
@@ -250,13 +256,13 @@ inline void lane_loop(ContactBatch<3>& b, const LaneConstants& c, LawTally& tall
     queue[queued++] = k;
     if (queued < 4) continue;
     LaneOutcome out;
-    const bool taken = bonded ? bonded_lanes_3d(p, b.pairs, b.history, queue, c, out)
-                              : touching_lanes_3d(p, b.pairs, b.history, stride, queue, c, out);
+    const bool taken = bonded ? bonded_lanes<D, Moment>(p, b.pairs, b.history, queue, c, out)
+                              : touching_lanes<D>(p, b.pairs, b.history, stride, queue, c, out);
     if (!taken) {
       flush();
       continue;
     }
-    add_lanes(b, queue, out, bonded, tally);
+    add_lanes<D, Moment>(b, queue, out, bonded, tally);
     queued = 0;
   }
   flush();
@@ -447,9 +453,9 @@ void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
       b.emit(k, i, j, f, T::cross(arm_i, f_off), -T::cross(arm_j, f_off));
     }
   };
-  if constexpr (D == 3 && !Release) {
+  if constexpr (!Release) {
     if (lanes_) {
-      lane_loop<Moment>(b, lane_constants(dt), tally, one);
+      lane_loop<D, Moment>(b, lane_constants(dt), tally, one);
       *b.tally += tally;
       return;
     }

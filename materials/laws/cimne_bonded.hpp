@@ -59,7 +59,7 @@ class CimneBonded final : public ContactLaw<D> {
 
   // What the four-lane kernels read (cimne_bonded_lanes.hpp).
   LaneConstants lane_constants(double dt) const {
-    return {knc_, knt_, kt_, rn_, rt_, mub_, hide_, xi_, mu_, dt, half_inv_knc_, half_inv_knt_, half_inv_kt_};
+    return {knc_, knt_, kt_, rn_, rt_, mub_, hide_, xi_, mu_, kr_, mr_, dt, half_inv_knc_, half_inv_knt_, half_inv_kt_};
   }
 
   static constexpr int kBeta = 0, kRc1 = 1, kRc2 = 1 + D, kFt = 1 + 2 * D, kHist = 1 + 3 * D;
@@ -86,7 +86,7 @@ class CimneBonded final : public ContactLaw<D> {
   double kr_, mr_;         // moment-carrying bonds: stiffness and strength factors (kr = 0: none)
   double mub_;             // friction of the bond's shear strength (Mohr-Coulomb bond; 0: R_T alone)
   bool moment_ = false;
-  bool lanes_ = false;     // 3D, release = 0: contacts four at a time (cimne_bonded_lanes.hpp)
+  bool lanes_ = false;     // release = 0: contacts four at a time (cimne_bonded_lanes.hpp)
   int stride_ = kHist;     // history doubles per contact
 };
 
