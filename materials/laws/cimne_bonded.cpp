@@ -192,6 +192,20 @@ inline double moment_energy(double bend, double twist, const BondSection& s) {
   return 0.5 * bend * bend / s.kb + (s.ktw > 0.0 ? 0.5 * twist * twist / s.ktw : 0.0);
 }
 
+// A Verlet candidate not touching (a third of a dense packing's list): the
+// friction spring forgets the lost contact. A spring already zero (most
+// candidates stay apart step after step) is not written again: its history
+// line stays clean, with no write-back to memory.
+template <int D, bool Release>
+inline void forget_contact(ContactBatch<D>& b, int k, double* h) {
+  using Law = CimneBonded<D>;
+  for (int c = 0; c < D; ++c)
+    if (h[Law::kFt + c] != 0.0) h[Law::kFt + c] = 0.0;
+  if constexpr (Release)
+    if (h[Law::kReference] != 0.0) h[Law::kReference] = 0.0;  // apart: the reference has come back to touching
+  b.emit_none(k);
+}
+
 // Four contacts' outcome from the lanes into the tally and the particles,
 // contact by contact in order, as the scalar loop adds them.
 template <int D, bool Moment>
@@ -223,16 +237,24 @@ inline void add_lanes(ContactBatch<D>& b, const int* ks, const LaneOutcome& out,
 
 // A batch four contacts at a time where the lanes take them
 // (cimne_bonded_lanes.hpp): each contact joins the queue of its kind (bonds,
-// or unbonded contacts within reach), and a queue of
-// four goes through the lanes. A candidate apart goes through the scalar
-// loop at once: it adds nothing to the particles. The queue holds one kind
-// and is emptied through the scalar loop, in order, before a contact of the
-// other kind, and when the lanes decline four, so every particle receives
-// its forces in contact order, as from the scalar loop.
+// or unbonded contacts within reach), and a queue of four goes through the
+// lanes. A candidate apart is forgotten at once (forget_contact): it adds
+// nothing to the particles. The queue holds one kind and is emptied through
+// the scalar loop, in order, before a contact of the other kind, and when the
+// lanes decline four, so every particle receives its forces in contact
+// order, as from the scalar loop.
+//
+// Until the first bond, the contacts go in chunks, each sorted into the
+// candidates apart and those within reach without a branch per contact:
+// which of the two a candidate is cannot be predicted (a third of a dense
+// packing's are apart), and the branch cost the loop much of the lanes'
+// gain. A batch with bonds (a bonded specimen) goes contact by contact from
+// its first chunk that holds one.
 template <int D, bool Moment, class One>
 inline void lane_loop(ContactBatch<D>& b, const LaneConstants& c, LawTally& tally, const One& one) {
   using Law = CimneBonded<D>;
   constexpr int stride = Moment ? Law::kHist + Law::kMomentSize : Law::kHist;
+  constexpr int kChunk = 64;
   const ParticleStore<D>& p = *b.p;
   int queue[4];
   int queued = 0;
@@ -241,29 +263,48 @@ inline void lane_loop(ContactBatch<D>& b, const LaneConstants& c, LawTally& tall
     for (int q = 0; q < queued; ++q) one(queue[q]);
     queued = 0;
   };
-  for (int k = b.begin; k < b.end; ++k) {
-    const bool bonded = b.history[static_cast<size_t>(k) * stride + Law::kBeta] != 0.0;
-    if (!bonded) {
-      const int i = b.pairs[k].i, j = b.pairs[k].j;
-      const double reach = p.r[i] + p.r[j];
-      if ((p.x[j] - p.x[i]).squaredNorm() > reach * reach * kSurelyApart) {
-        one(k);
-        continue;
-      }
-    }
+  const auto enqueue = [&](int k, bool bonded) __attribute__((always_inline)) {
     if (queued > 0 && queued_bonds != bonded) flush();
     queued_bonds = bonded;
     queue[queued++] = k;
-    if (queued < 4) continue;
+    if (queued < 4) return;
     LaneOutcome out;
     const bool taken = bonded ? bonded_lanes<D, Moment>(p, b.pairs, b.history, queue, c, out)
                               : touching_lanes<D>(p, b.pairs, b.history, stride, queue, c, out);
     if (!taken) {
       flush();
-      continue;
+      return;
     }
     add_lanes<D, Moment>(b, queue, out, bonded, tally);
     queued = 0;
+  };
+  const auto within_reach = [&](int k) __attribute__((always_inline)) {
+    const int i = b.pairs[k].i, j = b.pairs[k].j;
+    const double reach = p.r[i] + p.r[j];
+    return (p.x[j] - p.x[i]).squaredNorm() <= reach * reach * kSurelyApart;
+  };
+  int begin = b.begin;
+  for (; begin < b.end; begin += kChunk) {
+    const int end = std::min(b.end, begin + kChunk);
+    bool bonds = false;
+    for (int k = begin; k < end; ++k) bonds |= b.history[static_cast<size_t>(k) * stride + Law::kBeta] != 0.0;
+    if (bonds) break;  // a bonded specimen: contact by contact from here on
+    int near[kChunk], far[kChunk];
+    int n_near = 0, n_far = 0;
+    for (int k = begin; k < end; ++k) {
+      const bool reach = within_reach(k);
+      near[n_near] = k;
+      far[n_far] = k;
+      n_near += reach;
+      n_far += !reach;
+    }
+    for (int q = 0; q < n_far; ++q) forget_contact<D, false>(b, far[q], b.history + static_cast<size_t>(far[q]) * stride);
+    for (int q = 0; q < n_near; ++q) enqueue(near[q], false);
+  }
+  for (int k = begin; k < b.end; ++k) {
+    const bool bonded = b.history[static_cast<size_t>(k) * stride + Law::kBeta] != 0.0;
+    if (bonded || within_reach(k)) enqueue(k, bonded);
+    else forget_contact<D, false>(b, k, b.history + static_cast<size_t>(k) * stride);
   }
   flush();
 }
@@ -297,16 +338,7 @@ void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
   const auto one = [&](int k) __attribute__((always_inline)) {
     const int i = b.pairs[k].i, j = b.pairs[k].j;
     double* h = b.history + static_cast<size_t>(k) * stride;
-    const auto apart = [&] {  // a Verlet candidate not touching: a third of a dense packing's list
-      // The friction spring forgets a lost contact. A spring already zero
-      // (most candidates stay apart step after step) is not written again:
-      // its history line stays clean, with no write-back to memory.
-      for (int c = 0; c < D; ++c)
-        if (h[kFt + c] != 0.0) h[kFt + c] = 0.0;
-      if constexpr (Release)
-        if (h[kReference] != 0.0) h[kReference] = 0.0;  // apart: the reference has come back to touching
-      b.emit_none(k);
-    };
+    const auto apart = [&] { forget_contact<D, Release>(b, k, h); };
     const Vec d = p.x[j] - p.x[i];
     const double d2 = d.squaredNorm();
     const double reach = p.r[i] + p.r[j];
