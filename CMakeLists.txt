@@ -89,6 +89,10 @@ target_link_libraries(demlab_engine PUBLIC Threads::Threads)
 file(GLOB LAW_SOURCES CONFIGURE_DEPENDS materials/laws/*.cpp)
 add_library(demlab_laws STATIC ${LAW_SOURCES})
 target_link_libraries(demlab_laws PUBLIC demlab_engine)
+# The CIMNE law's four-lane kernels must round as its one-at-a-time loop: neither may fuse a multiply-add, also
+# where -march=native (DEMLAB_NATIVE) offers FMA.
+set_source_files_properties(materials/laws/cimne_bonded.cpp materials/laws/cimne_bonded_lanes.cpp
+                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # --- material files (materials/*.json): reading, checking against the law schema, writing ---
 file(GLOB MATERIAL_SOURCES CONFIGURE_DEPENDS materials/*.cpp)

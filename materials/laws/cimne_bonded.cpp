@@ -119,6 +119,10 @@ using VecT = typename Dim<D>::Vec;
 // |d|² above (r_i + r_j)² by this factor: apart for certain (see compute).
 constexpr double kSurelyApart = 1.0 + 1e-12;
 
+// The scalar loop's test and the lane loop's, one expression: false for a
+// NaN distance, which then takes the touching branch in both.
+inline bool surely_apart(double d2, double reach) { return d2 > reach * reach * kSurelyApart; }
+
 // eq. 54–57: rotate the stored friction spring into the current tangent
 // plane, add the trial increment, and return-map onto the Coulomb limit.
 // Returns the energy dissipated by slip, the work put in less the change of
@@ -281,7 +285,7 @@ inline void lane_loop(ContactBatch<D>& b, const LaneConstants& c, LawTally& tall
   const auto within_reach = [&](int k) __attribute__((always_inline)) {
     const int i = b.pairs[k].i, j = b.pairs[k].j;
     const double reach = p.r[i] + p.r[j];
-    return (p.x[j] - p.x[i]).squaredNorm() <= reach * reach * kSurelyApart;
+    return !surely_apart((p.x[j] - p.x[i]).squaredNorm(), reach);
   };
   int begin = b.begin;
   for (; begin < b.end; begin += kChunk) {
@@ -347,7 +351,7 @@ void CimneBonded<D>::compute_batch(ContactBatch<D>& b) const {
     // branch resolves early (1.07x on the bench packing). The margin dwarfs
     // the round-off of both tests: this takes only pairs that the exact test
     // below finds apart too, and the results keep their bits.
-    if (!bonded && d2 > reach * reach * kSurelyApart) {
+    if (!bonded && surely_apart(d2, reach)) {
       apart();
       return;
     }

@@ -59,7 +59,9 @@ class CimneBonded final : public ContactLaw<D> {
 
   // What the four-lane kernels read (cimne_bonded_lanes.hpp).
   LaneConstants lane_constants(double dt) const {
-    return {knc_, knt_, kt_, rn_, rt_, mub_, hide_, xi_, mu_, kr_, mr_, dt, half_inv_knc_, half_inv_knt_, half_inv_kt_};
+    return {.knc = knc_, .knt = knt_, .kt = kt_, .rn = rn_, .rt = rt_, .mub = mub_, .hide = hide_, .xi = xi_,
+            .mu = mu_, .kr = kr_, .mr = mr_, .dt = dt, .half_inv_knc = half_inv_knc_, .half_inv_knt = half_inv_knt_,
+            .half_inv_kt = half_inv_kt_};
   }
 
   static constexpr int kBeta = 0, kRc1 = 1, kRc2 = 1 + D, kFt = 1 + 2 * D, kHist = 1 + 3 * D;

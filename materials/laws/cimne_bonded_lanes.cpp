@@ -5,7 +5,10 @@
 
 #include "materials/laws/cimne_bonded.hpp"
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+// The lanes write out Eigen's vectorised reductions ((a0 b0 + a1 b1) + a2 b2);
+// Eigen without vectorisation (EIGEN_DONT_VECTORIZE) sums a 3-vector's dot in
+// another order, and the scalar loop is then the only one.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && defined(EIGEN_VECTORIZE_SSE2)
 #define DEMLAB_BONDED_LANES 1
 #include <immintrin.h>
 #else
@@ -476,6 +479,7 @@ bool touching_avx2(const ParticleStore<D>& p, const Pair* pairs, double* history
 
 }  // namespace
 
+#undef DEMLAB_LANES
 #if defined(__clang__)
 #pragma clang attribute pop
 #else

@@ -1,6 +1,6 @@
-// $DEMLAB_SIMD, the switch of the 3D bonded contacts' four-lane path
-// (docs/engine.md): off and auto are taken and named by demlab bench, any
-// other value is refused before any work, naming the variable, with exit 2.
+// $DEMLAB_SIMD, the switch of the CIMNE law's four-lane path (docs/engine.md):
+// off and auto are taken and named by demlab bench, any other value is
+// refused before any work, naming the variable, with exit 2.
 #include <gtest/gtest.h>
 #include <gmock/gmock.h>
 

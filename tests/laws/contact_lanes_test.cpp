@@ -311,15 +311,20 @@ TEST(ContactLanes, TheKernelsDeclineExactlyWhenALaneWouldTakeAnotherBranch3D) {
 
 template <int D>
 void batches_give_the_scalar_loops_bits(bool moment) {
+  if (!bonded_lanes_supported()) GTEST_SKIP() << "this CPU has no AVX2: both runs would be the scalar loop";
   LanesSwitch keep;
   const auto make = [](const LawParams& params, bool lanes) {
     set_bonded_lanes_enabled(lanes);
     return std::make_unique<CimneBonded<D>>(params, 1.0);
   };
   const LawParams strong = moment ? with_moments(kParams) : kParams, fragile = moment ? with_moments(weak()) : weak();
+  LawParams mohr_coulomb = fragile;  // compression adds to the shear strength (the std::max(0, -F_n) term)
+  mohr_coulomb["mub"] = 0.5;
+  mohr_coulomb["rt"] = 20.0;
   const auto scalar = make(strong, false), lanes = make(strong, true);
   const auto weak_scalar = make(fragile, false), weak_lanes = make(fragile, true);
-  int broke = 0;
+  const auto mc_scalar = make(mohr_coulomb, false), mc_lanes = make(mohr_coulomb, true);
+  int broke = 0, sheared = 0;
   for (double bonded : {0.0, 0.5, 0.9, 1.0})
     for (uint64_t seed = 1; seed <= 6; ++seed) {
       SCOPED_TRACE(testing::Message() << "bonded fraction " << bonded << ", seed " << seed);
@@ -331,9 +336,13 @@ void batches_give_the_scalar_loops_bits(bool moment) {
         const Outcome<D> weak_one = compute<D>(*weak_scalar, s, 0, n, instant);
         broke += weak_one.tally.broke_tension;
         expect_same<D>(weak_one, compute<D>(*weak_lanes, s, 0, n, instant));
+        const Outcome<D> mc_one = compute<D>(*mc_scalar, s, 0, n, instant);
+        sheared += mc_one.tally.broke_shear;
+        expect_same<D>(mc_one, compute<D>(*mc_lanes, s, 0, n, instant));
       }
     }
   EXPECT_GT(broke, 0);
+  EXPECT_GT(sheared, 0);
 }
 
 TEST(ContactLanes, BatchesGiveTheScalarLoopsBits2D) { batches_give_the_scalar_loops_bits<2>(false); }
@@ -354,6 +363,7 @@ std::unique_ptr<Simulation<D>> crush(bool lanes, int threads, const LawParams& e
 
 template <int D>
 void expect_crush_keeps_its_bits(const LawParams& extra) {
+  if (!bonded_lanes_supported()) GTEST_SKIP() << "this CPU has no AVX2: both runs would be the scalar loop";
   LanesSwitch keep;
   const auto reference = crush<D>(false, 1, extra);
   ASSERT_GT(reference->stats().broken_tension + reference->stats().broken_shear, 0)
@@ -363,6 +373,57 @@ void expect_crush_keeps_its_bits(const LawParams& extra) {
     EXPECT_EQ(first_difference(reference->digest(), crush<D>(true, threads, extra)->digest()), "");
   }
 }
+
+// A granular bed (no bond: the lane loop's chunks) pressed by a falling lid of
+// particles under gravity, on 1 and 2 threads against the scalar loop.
+template <int D>
+std::unique_ptr<Simulation<D>> granular(bool lanes, int threads) {
+  using Vec = VecT<D>;
+  set_bonded_lanes_enabled(lanes);
+  auto sim = std::make_unique<Simulation<D>>();
+  sim->set_threads(threads);
+  sim->add_material(test::cimne("sand", 2600, 1e7, 1e7, 3e6, 0.0, 0.0, 0.5, 0.1));
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> jitter(-0.04e-3, 0.04e-3), size(0.96e-3, 1.0e-3);
+  const int na = D == 2 ? 60 : 16, nb = D == 2 ? 1 : 12, nc = D == 2 ? 40 : 14;
+  std::vector<int> top;
+  for (int c = 0; c < nc; ++c)
+    for (int b = 0; b < nb; ++b)
+      for (int a = 0; a < na; ++a) {
+        Vec x = Vec::Zero();
+        x[0] = 2e-3 * a + jitter(rng);
+        x[D - 1] = 2e-3 * c + jitter(rng);
+        if constexpr (D == 3) x[1] = 2e-3 * b + jitter(rng);
+        const int i = sim->add_particle(x, size(rng), 0);
+        if (c == nc - 1) top.push_back(i);
+      }
+  Vec up = Vec::Zero(), floor = Vec::Zero(), g = Vec::Zero();
+  up[D - 1] = 1.0;
+  floor[D - 1] = -1e-3;
+  g[D - 1] = -9.81;
+  sim->add_wall(floor, up, Vec::Zero(), "floor");
+  sim->add_group("top", top, -0.5 * up);
+  sim->set_gravity(g);
+  sim->set_skin(0.02e-3);
+  sim->step(800);
+  return sim;
+}
+
+template <int D>
+void expect_granular_keeps_its_bits() {
+  if (!bonded_lanes_supported()) GTEST_SKIP() << "this CPU has no AVX2: both runs would be the scalar loop";
+  LanesSwitch keep;
+  const auto reference = granular<D>(false, 1);
+  ASSERT_EQ(reference->stats().bonds_intact, 0);
+  ASSERT_GT(reference->stats().rebuilds, 5);
+  for (int threads : {1, 2}) {
+    SCOPED_TRACE(testing::Message() << threads << " threads");
+    EXPECT_EQ(first_difference(reference->digest(), granular<D>(true, threads)->digest()), "");
+  }
+}
+
+TEST(ContactLanes, AGranularBedKeepsItsBitsOnAnyThreadCount2D) { expect_granular_keeps_its_bits<2>(); }
+TEST(ContactLanes, AGranularBedKeepsItsBitsOnAnyThreadCount3D) { expect_granular_keeps_its_bits<3>(); }
 
 TEST(ContactLanes, ACrushedBlockKeepsItsBitsOnAnyThreadCount2D) { expect_crush_keeps_its_bits<2>({}); }
 TEST(ContactLanes, ACrushedBlockKeepsItsBitsOnAnyThreadCount3D) { expect_crush_keeps_its_bits<3>({}); }
