@@ -1,7 +1,6 @@
 #include "materials/laws/cimne_bonded_lanes.hpp"
 
 #include <atomic>
-#include <type_traits>
 
 #include "materials/laws/cimne_bonded.hpp"
 
@@ -153,8 +152,6 @@ DEMLAB_LANES void pairs_as_columns(const double* a0, const double* a1, const dou
   c1 = _mm256_unpackhi_pd(r02, r13);
 }
 
-DEMLAB_LANES V gather1(const double* a, const int* idx) { return _mm256_set_pd(a[idx[3]], a[idx[2]], a[idx[1]], a[idx[0]]); }
-
 // Four vectors a[idx[l]] as lanes; in 3D the masked load reads no double
 // beyond each vector (the last particle's is the array's end).
 DEMLAB_LANES L<2> gather(const Eigen::Vector2d* a, const int* idx) {
@@ -171,7 +168,7 @@ DEMLAB_LANES L<3> gather(const Eigen::Vector3d* a, const int* idx) {
             out.z, unused);
   return out;
 }
-DEMLAB_LANES V gather(const double* a, const int* idx) { return gather1(a, idx); }
+DEMLAB_LANES V gather(const double* a, const int* idx) { return _mm256_set_pd(a[idx[3]], a[idx[2]], a[idx[1]], a[idx[0]]); }
 
 // Four orientations, and Dim<D>::rotate in lanes.
 template <int D>
@@ -219,12 +216,14 @@ DEMLAB_LANES void store(double (&to)[3][4], const L<D>& v) {
 DEMLAB_LANES void store_ang(double (&to)[3][4], V a) { _mm256_store_pd(to[0], a); }
 DEMLAB_LANES void store_ang(double (&to)[3][4], const L<3>& a) { store<3>(to, a); }
 
-// The particles of four contacts: indices, positions, radii.
+// The particles of four contacts: indices, positions, radii, angular
+// velocities (read by the relative velocity and by the moment springs).
 template <int D>
 struct Ends {
   int i[4], j[4];
   L<D> xi, xj;
   V ri, rj;
+  LAng<D> wi, wj;
 };
 
 template <int D>
@@ -236,8 +235,10 @@ DEMLAB_LANES Ends<D> ends(const ParticleStore<D>& p, const Pair* pairs, const in
   }
   e.xi = gather(p.x.data(), e.i);
   e.xj = gather(p.x.data(), e.j);
-  e.ri = gather1(p.r.data(), e.i);
-  e.rj = gather1(p.r.data(), e.j);
+  e.ri = gather(p.r.data(), e.i);
+  e.rj = gather(p.r.data(), e.j);
+  e.wi = gather(p.w.data(), e.i);
+  e.wj = gather(p.w.data(), e.j);
   return e;
 }
 
@@ -280,8 +281,7 @@ template <int D>
 DEMLAB_LANES L<D> relative_velocity(const ParticleStore<D>& p, const Ends<D>& e, const L<D>& arm_i,
                                     const L<D>& arm_j) {
   const L<D> vi = gather(p.v.data(), e.i), vj = gather(p.v.data(), e.j);
-  const LAng<D> wi = gather(p.w.data(), e.i), wj = gather(p.w.data(), e.j);
-  return sub<D>(add<D>(vj, cross(wj, arm_j)), add<D>(vi, cross(wi, arm_i)));  // eq. 50
+  return sub<D>(add<D>(vj, cross(e.wj, arm_j)), add<D>(vi, cross(e.wi, arm_i)));  // eq. 50
 }
 
 // The scalar loop's end for a contact of elastic normal force fn, spring ft,
@@ -291,7 +291,7 @@ template <int D>
 DEMLAB_LANES void finish(const ParticleStore<D>& p, const Ends<D>& e, const LaneConstants& c, const L<D>& n,
                          const L<D>& arm_i, const L<D>& arm_j, V vrn, V kn, V half_inv_kn, V fn, V central,
                          const L<D>& ft, LaneOutcome& out) {
-  const V mi = gather1(p.m.data(), e.i), mj = gather1(p.m.data(), e.j);
+  const V mi = gather(p.m.data(), e.i), mj = gather(p.m.data(), e.j);
   const V m_eff = div(mul(mi, mj), add(mi, mj));
   const V c_damp = mul(mul(splat(c.xi), splat(2.0)), _mm256_sqrt_pd(mul(m_eff, kn)));
   const V fnd = mul(c_damp, vrn);
@@ -331,12 +331,13 @@ struct LMoment {
 };
 
 template <int D>
-DEMLAB_LANES LMoment<D> advance_moments(const ParticleStore<D>& p, const Ends<D>& e, const double* history, int stride,
-                                        const int* ks, const LaneConstants& c, const L<D>& n) {
+DEMLAB_LANES LMoment<D> advance_moments(const Ends<D>& e, const double* history, int stride, const int* ks,
+                                        const LaneConstants& c, const L<D>& n) {
   LMoment<D> s;
   const V r_c = select(less(e.rj, e.ri), e.rj, e.ri);  // std::min(r_i, r_j)
   const V r2 = mul(r_c, r_c);
-  const LAng<D> wi = gather(p.w.data(), e.i), wj = gather(p.w.data(), e.j);
+  const LAng<D>& wi = e.wi;
+  const LAng<D>& wj = e.wj;
   V skip0, skip1, skip2;
   if constexpr (D == 2) {
     s.kb = div(mul(mul(splat(c.kr), splat(c.knt)), r2), splat(3.0));
@@ -402,7 +403,7 @@ bool bonded_avx2(const ParticleStore<D>& p, const Pair* pairs, double* history, 
   V fails;
   [[maybe_unused]] LMoment<D> mom;
   if constexpr (Moment) {
-    mom = advance_moments<D>(p, e, history, stride, ks, c, n);
+    mom = advance_moments<D>(e, history, stride, ks, c, n);
     const V mr = splat(c.mr);
     const V fail_n = greater(add(fn, div(mul(mom.bend, mom.bend_to_force), mr)), splat(c.rn));
     const V twisted = greater(add(_mm256_sqrt_pd(ft2), div(mul(mom.twist, mom.twist_to_force), mr)), rt);
